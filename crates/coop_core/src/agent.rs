@@ -1,0 +1,79 @@
+//! The agent side of the runtime: what a robot is given each step and what it may return.
+//!
+//! An agent is built from its own config only — gains, dt, its id and its neighbours' ids. It
+//! is never handed n, the graph, the payload parameters or the truth; everything else reaches
+//! it through [`Local`] (its own sensors) and its [`Inbox`].
+
+use crate::ids::RobotId;
+use crate::net::{Inbox, Message, Outbox};
+use nalgebra::Vector2;
+
+/// One robot's own sensor readings at the start of a control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Local {
+    pub t_s: f64,
+    /// Measured velocity of this robot's attachment point (with sensor noise).
+    pub v_contact_in_world: Vector2<f64>,
+    /// The force this robot applied during the previous step.
+    pub f_applied_in_world: Vector2<f64>,
+}
+
+/// What an agent asks its actuator for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// A planar force at the robot's attachment point.
+    Force(Vector2<f64>),
+    /// Nothing (zero force).
+    Idle,
+}
+
+/// A named estimate an agent reports for the recorder: `width` numbers per robot per sample.
+/// Probes are for analysis only: they never travel over the network.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ProbeSpec {
+    pub name: &'static str,
+    pub width: usize,
+}
+
+/// What every agent is built from, besides its algorithm's gains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentContext {
+    pub id: RobotId,
+    /// Sorted ids of this robot's one-hop neighbours.
+    pub neighbors: Vec<RobotId>,
+    pub dt_s: f64,
+}
+
+/// A robot's controller and estimator. The runtime calls, each control step:
+/// `sense` once, `exchange` once per communication round, `act` once, then `probe`.
+pub trait Agent: Send {
+    type Msg: Message;
+
+    /// The estimates this agent reports, in the order `probe` writes them.
+    const PROBES: &'static [ProbeSpec];
+
+    fn sense(&mut self, local: &Local);
+
+    fn exchange(
+        &mut self,
+        round: u32,
+        inbox: &Inbox<'_, Self::Msg>,
+        out: &mut Outbox<'_, Self::Msg>,
+    );
+
+    fn act(&mut self) -> Command;
+
+    /// Writes the probes (total width = sum of `PROBES` widths) into `out`.
+    fn probe(&self, out: &mut [f64]);
+
+    /// Bytes of state this agent holds, heap included: the measure of per-robot memory.
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self)
+    }
+}
+
+/// Total probe width of an agent type.
+#[must_use]
+pub fn probe_width<A: Agent>() -> usize {
+    A::PROBES.iter().map(|p| p.width).sum()
+}

@@ -1,0 +1,83 @@
+//! One error tree for the core: one `thiserror` enum per concern, gathered in [`CoreError`].
+//!
+//! The Python binding maps [`CoreError`] onto its exception tree in one place, so every error
+//! that can reach a user is listed here.
+
+use thiserror::Error;
+
+/// A scenario that cannot be run: names the field (a dotted path such as `payload.mass_kg`) and
+/// the reason. Raised before anything is built.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("{field}: {reason}")]
+pub struct ScenarioError {
+    pub field: String,
+    pub reason: String,
+}
+
+impl ScenarioError {
+    #[must_use]
+    pub fn new(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self { field: field.into(), reason: reason.into() }
+    }
+}
+
+/// Problems with a communication graph.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum GraphError {
+    #[error("a graph needs at least one robot")]
+    Empty,
+    #[error("edge ({a}, {b}) names robot {bad}, but robots are 0..{n}")]
+    UnknownRobot { a: u32, b: u32, bad: u32, n: u32 },
+    #[error("edge ({a}, {a}) is a self-loop")]
+    SelfLoop { a: u32 },
+    #[error("edge ({a}, {b}) is listed twice")]
+    DuplicateEdge { a: u32, b: u32 },
+    #[error("{reason}")]
+    Invalid { reason: String },
+}
+
+/// A message that the router refused to carry.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum RouteError {
+    #[error("robot {from} tried to send to robot {to}, which is not one of its neighbours")]
+    NotANeighbour { from: u32, to: u32 },
+}
+
+/// Bytes that are not a valid wire envelope. Decoding never panics and never allocates from an
+/// unchecked length: every failure is one of these.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum WireError {
+    #[error("empty input")]
+    Empty,
+    #[error("unsupported wire version {found} (this build speaks {expected})")]
+    Version { found: u8, expected: u8 },
+    #[error("payload of {len} bytes exceeds the limit of {max} bytes")]
+    PayloadTooLarge { len: usize, max: usize },
+    #[error("{trailing} trailing bytes after the envelope")]
+    Trailing { trailing: usize },
+    #[error("malformed envelope: {0}")]
+    Malformed(String),
+    #[error("malformed payload: {0}")]
+    Payload(String),
+}
+
+/// Everything the core can fail with.
+#[derive(Debug, Error)]
+pub enum CoreError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Graph(#[from] GraphError),
+    #[error(transparent)]
+    Route(#[from] RouteError),
+    #[error(transparent)]
+    Wire(#[from] WireError),
+    #[error("{0}")]
+    Io(String),
+}
+
+impl From<std::io::Error> for CoreError {
+    fn from(e: std::io::Error) -> Self {
+        CoreError::Io(e.to_string())
+    }
+}

@@ -1,0 +1,16 @@
+//! The message layer: what robots may say to each other, and how it travels.
+//!
+//! Agents read an [`Inbox`] and write an [`Outbox`]; the [`Router`] moves messages along graph
+//! edges only, through a [`ChannelModel`] (latency, drops, byte budget, link failures, crashes),
+//! and keeps per-robot [`NetCounters`]. Sizes are postcard-encoded wire sizes ([`wire`]).
+
+mod accounting;
+mod channel;
+mod message;
+mod router;
+pub mod wire;
+
+pub use accounting::NetCounters;
+pub use channel::{ChannelModel, Crash, LinkFailure};
+pub use message::{Message, encoded_len};
+pub use router::{Inbox, Outbox, Router};

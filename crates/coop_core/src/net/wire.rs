@@ -1,0 +1,160 @@
+//! The wire format: a versioned envelope encoded with serde + postcard.
+//!
+//! ```text
+//! varint version | varint from | varint to | varint round | varint seq | varint len | payload[len]
+//! ```
+//!
+//! The payload is the postcard encoding of the algorithm's message. Decoding untrusted bytes
+//! returns a [`WireError`] — never a panic — and never allocates from the length prefix: the
+//! payload is borrowed from the input after its length has been checked against both the input
+//! and [`MAX_PAYLOAD_BYTES`].
+
+use crate::error::WireError;
+use crate::ids::RobotId;
+use serde::{Deserialize, Serialize, de::DeserializeOwned};
+
+/// The version this build writes and the only one it reads.
+pub const WIRE_VERSION: u8 = 1;
+/// Largest payload accepted, far above any message of coop's algorithms.
+pub const MAX_PAYLOAD_BYTES: usize = 1 << 20;
+
+/// One message on the wire, with its payload still encoded.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Envelope<'a> {
+    pub version: u8,
+    pub from: RobotId,
+    pub to: RobotId,
+    /// Global round index at which it was sent.
+    pub round: u64,
+    /// Per directed edge sequence number, from 0.
+    pub seq: u64,
+    #[serde(borrow)]
+    pub payload: &'a [u8],
+}
+
+/// Encodes a message into a fresh envelope.
+pub fn encode<M: Serialize>(
+    from: RobotId,
+    to: RobotId,
+    round: u64,
+    seq: u64,
+    msg: &M,
+) -> Result<Vec<u8>, WireError> {
+    let payload = postcard::to_allocvec(msg).map_err(|e| WireError::Payload(e.to_string()))?;
+    if payload.len() > MAX_PAYLOAD_BYTES {
+        return Err(WireError::PayloadTooLarge { len: payload.len(), max: MAX_PAYLOAD_BYTES });
+    }
+    let env = Envelope { version: WIRE_VERSION, from, to, round, seq, payload: &payload };
+    postcard::to_allocvec(&env).map_err(|e| WireError::Malformed(e.to_string()))
+}
+
+/// Decodes the envelope of untrusted bytes, leaving the payload encoded and borrowed.
+pub fn decode_envelope(bytes: &[u8]) -> Result<Envelope<'_>, WireError> {
+    let first = *bytes.first().ok_or(WireError::Empty)?;
+    // The version is a u8, written raw by postcard; check it before reading anything else.
+    if first != WIRE_VERSION {
+        return Err(WireError::Version { found: first, expected: WIRE_VERSION });
+    }
+    let (env, rest): (Envelope<'_>, &[u8]) =
+        postcard::take_from_bytes(bytes).map_err(|e| WireError::Malformed(e.to_string()))?;
+    if env.payload.len() > MAX_PAYLOAD_BYTES {
+        return Err(WireError::PayloadTooLarge { len: env.payload.len(), max: MAX_PAYLOAD_BYTES });
+    }
+    if !rest.is_empty() {
+        return Err(WireError::Trailing { trailing: rest.len() });
+    }
+    Ok(env)
+}
+
+/// Decodes an envelope and its payload as message type `M`.
+pub fn decode<M: DeserializeOwned>(bytes: &[u8]) -> Result<(Envelope<'_>, M), WireError> {
+    let env = decode_envelope(bytes)?;
+    let msg = postcard::from_bytes(env.payload).map_err(|e| WireError::Payload(e.to_string()))?;
+    Ok((env, msg))
+}
+
+/// Bytes taken by an unsigned LEB128 varint, as postcard writes integers.
+#[must_use]
+pub const fn varint_len(mut v: u64) -> usize {
+    let mut n = 1;
+    while v >= 0x80 {
+        v >>= 7;
+        n += 1;
+    }
+    n
+}
+
+/// Size of the encoded envelope without building it: what the accounting counts per message.
+#[must_use]
+pub const fn envelope_len(from: RobotId, to: RobotId, round: u64, seq: u64, payload: usize) -> usize {
+    1 + varint_len(from as u64)
+        + varint_len(to as u64)
+        + varint_len(round)
+        + varint_len(seq)
+        + varint_len(payload as u64)
+        + payload
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    struct Msg {
+        x: f64,
+        v: Vec<f64>,
+        tag: u32,
+    }
+
+    proptest! {
+        #[test]
+        fn roundtrip(from in any::<u32>(), to in any::<u32>(), round in any::<u64>(), seq in any::<u64>(),
+                     x in any::<f64>(), v in proptest::collection::vec(any::<f64>(), 0..20), tag in any::<u32>()) {
+            let msg = Msg { x, v, tag };
+            let bytes = encode(from, to, round, seq, &msg).unwrap();
+            let payload_len = postcard::to_allocvec(&msg).unwrap().len();
+            prop_assert_eq!(bytes.len(), envelope_len(from, to, round, seq, payload_len));
+            let (env, back): (Envelope<'_>, Msg) = decode(&bytes).unwrap();
+            prop_assert_eq!((env.from, env.to, env.round, env.seq), (from, to, round, seq));
+            // Compare bit patterns so NaN payloads round-trip too.
+            prop_assert_eq!(back.x.to_bits(), msg.x.to_bits());
+            prop_assert_eq!(back.v.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+                            msg.v.iter().map(|f| f.to_bits()).collect::<Vec<_>>());
+            prop_assert_eq!(back.tag, msg.tag);
+        }
+
+        #[test]
+        fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..256)) {
+            let _ = decode::<Msg>(&bytes);
+            let _ = decode::<f64>(&bytes);
+            let _ = decode_envelope(&bytes);
+        }
+
+        #[test]
+        fn versioned_prefix_never_panics(rest in proptest::collection::vec(any::<u8>(), 0..256)) {
+            let mut bytes = vec![WIRE_VERSION];
+            bytes.extend(rest);
+            let _ = decode::<Msg>(&bytes);
+        }
+    }
+
+    #[test]
+    fn huge_length_prefix_is_an_error_not_an_allocation() {
+        // version, from, to, round, seq, then a length prefix of u64::MAX-ish.
+        let mut bytes = vec![WIRE_VERSION, 0, 1, 0, 0];
+        bytes.extend([0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01]);
+        assert!(matches!(decode_envelope(&bytes), Err(WireError::Malformed(_))));
+    }
+
+    #[test]
+    fn wrong_version_and_trailing_bytes_are_rejected() {
+        let mut bytes = encode(1, 2, 3, 4, &7.5f64).unwrap();
+        bytes[0] = 9;
+        assert_eq!(decode_envelope(&bytes), Err(WireError::Version { found: 9, expected: 1 }));
+        let mut bytes = encode(1, 2, 3, 4, &7.5f64).unwrap();
+        bytes.push(0);
+        assert_eq!(decode_envelope(&bytes), Err(WireError::Trailing { trailing: 1 }));
+        assert_eq!(decode_envelope(&[]), Err(WireError::Empty));
+    }
+}

@@ -1,0 +1,11 @@
+//! The physical world. This module is the only place that touches rapier types: rapier's maths
+//! is glam-based, the rest of coop uses nalgebra, and [`convert`] is the boundary.
+
+pub mod convert;
+mod friction;
+mod payload;
+mod shape;
+
+pub use friction::Friction;
+pub use payload::{BodySnapshot, PayloadPlant, PlantConfig, RobotMount};
+pub use shape::{MassSpec, Obstacle, Shape};

@@ -1,0 +1,199 @@
+//! The payload world: one dynamic rigid body carrying point-mass robots, pushed by their forces.
+
+use super::convert::{perp, to_na, to_rapier};
+use super::friction::Friction;
+use super::shape::{Obstacle, Shape};
+use nalgebra::{Rotation2, Vector2};
+use rapier2d_f64::prelude::*;
+
+/// A robot attached to the payload: where (body frame, relative to the geometric centre) and
+/// how heavy. Robots are point masses rigidly fixed to the body; mass may be zero.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotMount {
+    pub attach_in_body: Vector2<f64>,
+    pub mass_kg: f64,
+}
+
+/// Everything the plant is built from (a validated scenario provides it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantConfig {
+    pub shape: Shape,
+    pub load_mass_kg: f64,
+    /// Load inertia about the load's own centre of mass.
+    pub load_inertia_kg_m2: f64,
+    /// The load's centre of mass in the body frame; need not be the geometric centre.
+    pub load_com_in_body: Vector2<f64>,
+    pub robots: Vec<RobotMount>,
+    /// Body-frame origin (geometric centre) and angle at t = 0.
+    pub initial_pose: [f64; 3],
+    /// Velocity of the system's centre of mass and spin at t = 0.
+    pub initial_twist: [f64; 3],
+    pub friction: Friction,
+    pub obstacles: Vec<Obstacle>,
+    pub dt_s: f64,
+    /// When false the world is frozen: sensing still works, stepping does nothing (benches).
+    pub physics: bool,
+}
+
+/// The payload's state at one instant, read once per step and shared by every robot's sensor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodySnapshot {
+    pub origin_in_world: Vector2<f64>,
+    pub angle_rad: f64,
+    /// Centre of mass of payload plus robots.
+    pub com_in_world: Vector2<f64>,
+    pub v_com_in_world: Vector2<f64>,
+    pub omega_rad_s: f64,
+}
+
+impl BodySnapshot {
+    #[must_use]
+    pub fn point_in_world(&self, p_in_body: &Vector2<f64>) -> Vector2<f64> {
+        self.origin_in_world + Rotation2::new(self.angle_rad) * p_in_body
+    }
+
+    /// Rigid-body velocity of a world point: v = v_com + ω (p − p_com)^⊥.
+    #[must_use]
+    pub fn velocity_at(&self, p_in_world: &Vector2<f64>) -> Vector2<f64> {
+        self.v_com_in_world + self.omega_rad_s * perp(&(p_in_world - self.com_in_world))
+    }
+}
+
+pub struct PayloadPlant {
+    world: PhysicsWorld,
+    body: RigidBodyHandle,
+    mounts: Vec<RobotMount>,
+    friction: Friction,
+    physics: bool,
+}
+
+fn payload_collider(shape: &Shape) -> ColliderBuilder {
+    match shape {
+        Shape::Disc { radius_m } => ColliderBuilder::ball(*radius_m),
+        Shape::Ring { radius_m, .. } => {
+            let k = 64;
+            let pts: Vec<_> = (0..k)
+                .map(|j| {
+                    let a = std::f64::consts::TAU * j as f64 / k as f64;
+                    Vector::new(radius_m * a.cos(), radius_m * a.sin())
+                })
+                .collect();
+            let idx: Vec<[u32; 2]> = (0..k).map(|j| [j, (j + 1) % k]).collect();
+            ColliderBuilder::polyline(pts, Some(idx))
+        }
+        Shape::Box { half_extents_m: [hx, hy] } => ColliderBuilder::cuboid(*hx, *hy),
+        Shape::Polygon { vertices_m } => {
+            let pts: Vec<_> = vertices_m.iter().map(|[x, y]| Vector::new(*x, *y)).collect();
+            // Validation has checked convexity; a degenerate hull falls back to a polyline.
+            ColliderBuilder::convex_hull(&pts).unwrap_or_else(|| ColliderBuilder::polyline(pts, None))
+        }
+    }
+}
+
+impl PayloadPlant {
+    #[must_use]
+    pub fn new(cfg: &PlantConfig) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = cfg.dt_s;
+        // Robots are point masses on the body, summed once (exact parallel-axis sums) rather
+        // than one collider each, so the broad phase does not grow with n.
+        let robots_mass: MassProperties = cfg
+            .robots
+            .iter()
+            .map(|r| MassProperties::new(to_rapier(&r.attach_in_body), r.mass_kg, 0.0))
+            .sum();
+        let [x, y, th] = cfg.initial_pose;
+        let rb = RigidBodyBuilder::dynamic()
+            .pose(Pose::new(Vector::new(x, y), th))
+            .additional_mass_properties(robots_mass)
+            .can_sleep(false);
+        let load = payload_collider(&cfg.shape).mass_properties(MassProperties::new(
+            to_rapier(&cfg.load_com_in_body),
+            cfg.load_mass_kg,
+            cfg.load_inertia_kg_m2,
+        ));
+        let (body, _) = world.insert(rb, load);
+        {
+            let b = &mut world.bodies[body];
+            b.recompute_mass_properties_from_colliders(&world.colliders);
+            b.set_linvel(Vector::new(cfg.initial_twist[0], cfg.initial_twist[1]), true);
+            b.set_angvel(cfg.initial_twist[2], true);
+        }
+        for o in &cfg.obstacles {
+            let (center, hx, hy, angle) = match o {
+                Obstacle::Wall { from_m, to_m, thickness_m } => {
+                    let a = Vector2::from(*from_m);
+                    let b = Vector2::from(*to_m);
+                    let d = b - a;
+                    ((a + b) / 2.0, d.norm() / 2.0, thickness_m / 2.0, d.y.atan2(d.x))
+                }
+                Obstacle::Box { center_m, half_extents_m, angle_rad } => {
+                    (Vector2::from(*center_m), half_extents_m[0], half_extents_m[1], *angle_rad)
+                }
+            };
+            world.insert(
+                RigidBodyBuilder::fixed().pose(Pose::new(to_rapier(&center), angle)),
+                ColliderBuilder::cuboid(hx, hy),
+            );
+        }
+        Self { world, body, mounts: cfg.robots.clone(), friction: cfg.friction, physics: cfg.physics }
+    }
+
+    #[must_use]
+    pub fn n_robots(&self) -> usize {
+        self.mounts.len()
+    }
+
+    #[must_use]
+    pub fn mounts(&self) -> &[RobotMount] {
+        &self.mounts
+    }
+
+    #[must_use]
+    pub fn snapshot(&self) -> BodySnapshot {
+        let b = &self.world.bodies[self.body];
+        let pose = b.position();
+        BodySnapshot {
+            origin_in_world: to_na(pose.translation),
+            angle_rad: pose.rotation.angle(),
+            com_in_world: to_na(b.center_of_mass()),
+            v_com_in_world: to_na(b.linvel()),
+            omega_rad_s: b.angvel(),
+        }
+    }
+
+    /// Total mass (payload + robots) as rapier sees it.
+    #[must_use]
+    pub fn total_mass_kg(&self) -> f64 {
+        self.world.bodies[self.body].mass()
+    }
+
+    /// Total inertia about the system's centre of mass as rapier sees it.
+    #[must_use]
+    pub fn total_inertia_kg_m2(&self) -> f64 {
+        let mp = self.world.bodies[self.body].mass_properties().local_mprops;
+        if mp.inv_principal_inertia > 0.0 { 1.0 / mp.inv_principal_inertia } else { 0.0 }
+    }
+
+    /// Applies each robot's force at its attachment point (forces are reset every step), plus
+    /// ground friction, and advances the world by dt.
+    pub fn apply_and_step(&mut self, forces_in_world: &[Vector2<f64>]) {
+        if !self.physics {
+            return;
+        }
+        let snap = self.snapshot();
+        let b = &mut self.world.bodies[self.body];
+        b.reset_forces(true);
+        for (m, f) in self.mounts.iter().zip(forces_in_world) {
+            let p = snap.point_in_world(&m.attach_in_body);
+            b.add_force_at_point(to_rapier(f), to_rapier(&p), true);
+        }
+        if !self.friction.is_zero() {
+            let (f, tau) = self.friction.wrench(&snap.v_com_in_world, snap.omega_rad_s);
+            b.add_force(to_rapier(&f), true);
+            b.add_torque(tau, true);
+        }
+        self.world.step();
+    }
+}

@@ -1,0 +1,123 @@
+//! Payload shapes, their mass properties, and static obstacles.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// The payload's outline in its body frame, centred on the geometric centre (the body-frame
+/// origin). Used for collisions and for default mass properties from a density.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Shape {
+    Disc { radius_m: f64 },
+    /// An annulus of outer radius `radius_m` and radial thickness `width_m` (a thin hoop when
+    /// `width_m` is small: I = m r²).
+    Ring { radius_m: f64, width_m: f64 },
+    Box { half_extents_m: [f64; 2] },
+    /// A convex polygon, vertices counter-clockwise around the origin.
+    Polygon { vertices_m: Vec<[f64; 2]> },
+}
+
+/// Area (m²) and polar second moment of area about the geometric centre (m⁴).
+#[must_use]
+pub fn area_and_polar_moment(shape: &Shape) -> (f64, f64) {
+    use std::f64::consts::PI;
+    match shape {
+        Shape::Disc { radius_m: r } => (PI * r * r, PI * r.powi(4) / 2.0),
+        Shape::Ring { radius_m: ro, width_m: w } => {
+            let ri = (ro - w).max(0.0);
+            (PI * (ro * ro - ri * ri), PI * (ro.powi(4) - ri.powi(4)) / 2.0)
+        }
+        Shape::Box { half_extents_m: [hx, hy] } => {
+            let a = 4.0 * hx * hy;
+            (a, a * (hx * hx + hy * hy) / 3.0)
+        }
+        Shape::Polygon { vertices_m: v } => {
+            // Shoelace sums for area and polar moment about the origin.
+            let (mut a2, mut j12) = (0.0, 0.0);
+            for k in 0..v.len() {
+                let [x0, y0] = v[k];
+                let [x1, y1] = v[(k + 1) % v.len()];
+                let c = x0 * y1 - x1 * y0;
+                a2 += c;
+                j12 += c * (x0 * x0 + x0 * x1 + x1 * x1 + y0 * y0 + y0 * y1 + y1 * y1);
+            }
+            (a2 / 2.0, j12 / 12.0)
+        }
+    }
+}
+
+/// Centroid of the shape's area in the body frame (zero for the symmetric shapes).
+#[must_use]
+pub fn centroid(shape: &Shape) -> Vector2<f64> {
+    match shape {
+        Shape::Polygon { vertices_m: v } => {
+            let (mut a2, mut cx, mut cy) = (0.0, 0.0, 0.0);
+            for k in 0..v.len() {
+                let [x0, y0] = v[k];
+                let [x1, y1] = v[(k + 1) % v.len()];
+                let c = x0 * y1 - x1 * y0;
+                a2 += c;
+                cx += (x0 + x1) * c;
+                cy += (y0 + y1) * c;
+            }
+            Vector2::new(cx / (3.0 * a2), cy / (3.0 * a2))
+        }
+        _ => Vector2::zeros(),
+    }
+}
+
+/// How the payload's mass is given. Either `mass_kg` (with `inertia_kg_m2` about the load's own
+/// centre of mass, or else the uniform-density value for the shape) or `density_kg_m2`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MassSpec {
+    pub mass_kg: Option<f64>,
+    pub inertia_kg_m2: Option<f64>,
+    pub density_kg_m2: Option<f64>,
+}
+
+impl MassSpec {
+    /// (mass, inertia about the load's centre of mass). Assumes a validated spec. A uniform
+    /// lamina's inertia about its centroid, shifted to a centre of mass elsewhere, would not be
+    /// uniform any more; when only a mass is given the uniform value about the centroid is used.
+    #[must_use]
+    pub fn resolve(&self, shape: &Shape) -> (f64, f64) {
+        let (area, j0) = area_and_polar_moment(shape);
+        let c = centroid(shape);
+        let j_centroid = j0 - area * c.norm_squared();
+        let mass = self.mass_kg.unwrap_or_else(|| self.density_kg_m2.unwrap_or(1.0) * area);
+        let inertia = self.inertia_kg_m2.unwrap_or(mass * j_centroid / area);
+        (mass, inertia)
+    }
+}
+
+/// A static obstacle in the world frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Obstacle {
+    /// A wall from one point to another, `thickness_m` thick.
+    Wall { from_m: [f64; 2], to_m: [f64; 2], thickness_m: f64 },
+    Box { center_m: [f64; 2], half_extents_m: [f64; 2], angle_rad: f64 },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polygon_matches_box() {
+        let b = Shape::Box { half_extents_m: [0.3, 0.2] };
+        let p = Shape::Polygon {
+            vertices_m: vec![[-0.3, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.3, 0.2]],
+        };
+        let (a1, j1) = area_and_polar_moment(&b);
+        let (a2, j2) = area_and_polar_moment(&p);
+        assert!((a1 - a2).abs() < 1e-12 && (j1 - j2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn thin_ring_inertia_is_m_r_squared() {
+        let s = Shape::Ring { radius_m: 0.5, width_m: 1e-4 };
+        let (m, i) = MassSpec { mass_kg: Some(2.0), ..Default::default() }.resolve(&s);
+        assert!((i - m * 0.25).abs() < 1e-3 * m * 0.25);
+    }
+}
