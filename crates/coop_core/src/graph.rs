@@ -93,7 +93,10 @@ impl CommGraph {
                 reason: format!("star centre {center} is not a robot of 0..{n}"),
             });
         }
-        let edges: Vec<_> = (0..n).filter(|&i| i != center).map(|i| (center, i)).collect();
+        let edges: Vec<_> = (0..n)
+            .filter(|&i| i != center)
+            .map(|i| (center, i))
+            .collect();
         Self::from_edges(n, &edges)
     }
 
@@ -143,8 +146,9 @@ impl CommGraph {
     /// linked within `radius`. Says nothing about where robots sit on the payload.
     pub fn random_geometric(n: u32, radius: f64, seed: u64) -> Result<Self, GraphError> {
         let mut rng = rng_for(seed, Stream::GraphBuild, 0);
-        let points: Vec<_> =
-            (0..n).map(|_| Vector2::new(rng.random::<f64>(), rng.random::<f64>())).collect();
+        let points: Vec<_> = (0..n)
+            .map(|_| Vector2::new(rng.random::<f64>(), rng.random::<f64>()))
+            .collect();
         Self::disk(&points, radius)
     }
 
@@ -162,7 +166,10 @@ impl CommGraph {
     /// Sorted neighbour ids of robot `i`.
     #[must_use]
     pub fn neighbors(&self, i: RobotId) -> &[RobotId] {
-        let (a, b) = (self.offsets[i as usize] as usize, self.offsets[i as usize + 1] as usize);
+        let (a, b) = (
+            self.offsets[i as usize] as usize,
+            self.offsets[i as usize + 1] as usize,
+        );
         &self.neighbors[a..b]
     }
 
@@ -182,7 +189,12 @@ impl CommGraph {
     #[must_use]
     pub fn edges(&self) -> Vec<(RobotId, RobotId)> {
         (0..self.n())
-            .flat_map(|a| self.neighbors(a).iter().filter(move |&&b| b > a).map(move |&b| (a, b)))
+            .flat_map(|a| {
+                self.neighbors(a)
+                    .iter()
+                    .filter(move |&&b| b > a)
+                    .map(move |&b| (a, b))
+            })
             .collect()
     }
 
@@ -228,7 +240,10 @@ mod tests {
 
     #[test]
     fn rejects_bad_edges() {
-        assert_eq!(CommGraph::from_edges(3, &[(0, 0)]), Err(GraphError::SelfLoop { a: 0 }));
+        assert_eq!(
+            CommGraph::from_edges(3, &[(0, 0)]),
+            Err(GraphError::SelfLoop { a: 0 })
+        );
         assert_eq!(
             CommGraph::from_edges(3, &[(0, 1), (1, 0)]),
             Err(GraphError::DuplicateEdge { a: 1, b: 0 })

@@ -54,6 +54,10 @@ impl ChannelModel {
     /// The time at which `robot` crashes, if it does.
     #[must_use]
     pub fn crash_time(&self, robot: RobotId) -> Option<f64> {
-        self.crashes.iter().filter(|c| c.robot == robot).map(|c| c.t_s).reduce(f64::min)
+        self.crashes
+            .iter()
+            .filter(|c| c.robot == robot)
+            .map(|c| c.t_s)
+            .reduce(f64::min)
     }
 }

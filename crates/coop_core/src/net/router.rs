@@ -65,10 +65,17 @@ impl<'a, M> Inbox<'a, M> {
     /// (sender, message) pairs, grouped by neighbour in id order, oldest first.
     pub fn iter(&self) -> impl Iterator<Item = (RobotId, &'a M)> + '_ {
         let now = self.now;
-        self.graph.neighbors(self.me).iter().enumerate().flat_map(move |(s, &k)| {
-            let q = &self.senders[k as usize].queues[self.rev_slot[self.first_edge + s] as usize];
-            q.iter().take_while(move |m| m.deliver_round <= now).map(move |m| (k, &m.msg))
-        })
+        self.graph
+            .neighbors(self.me)
+            .iter()
+            .enumerate()
+            .flat_map(move |(s, &k)| {
+                let q =
+                    &self.senders[k as usize].queues[self.rev_slot[self.first_edge + s] as usize];
+                q.iter()
+                    .take_while(move |m| m.deliver_round <= now)
+                    .map(move |m| (k, &m.msg))
+            })
     }
 
     #[must_use]
@@ -191,10 +198,16 @@ impl<M: Message> Router<M> {
             })
             .collect();
         let mailboxes = (0..n)
-            .map(|_| Mailbox { pending: Vec::new(), error: None, msgs_received: 0, bytes_received: 0 })
+            .map(|_| Mailbox {
+                pending: Vec::new(),
+                error: None,
+                msgs_received: 0,
+                bytes_received: 0,
+            })
             .collect();
-        let crash_time_s =
-            (0..n).map(|i| model.crash_time(i).unwrap_or(f64::INFINITY)).collect();
+        let crash_time_s = (0..n)
+            .map(|i| model.crash_time(i).unwrap_or(f64::INFINITY))
+            .collect();
         Self {
             graph,
             rev_slot,
@@ -231,17 +244,36 @@ impl<M: Message> Router<M> {
         let rev_slot = &self.rev_slot[..];
         let body = |(i, (agent, mailbox)): (usize, (&mut A, &mut Mailbox<M>))| {
             let me = i as RobotId;
-            let inbox = Inbox { me, graph, senders, rev_slot, first_edge: graph.edge_base(me), now };
+            let inbox = Inbox {
+                me,
+                graph,
+                senders,
+                rev_slot,
+                first_edge: graph.edge_base(me),
+                now,
+            };
             let (msgs, bytes) = inbox.wire_totals();
             mailbox.msgs_received += msgs;
             mailbox.bytes_received += bytes;
-            let mut out = Outbox { me, neighbors: graph.neighbors(me), mailbox };
+            let mut out = Outbox {
+                me,
+                neighbors: graph.neighbors(me),
+                mailbox,
+            };
             f(me, agent, &inbox, &mut out);
         };
         if self.parallel {
-            agents.par_iter_mut().zip(self.mailboxes.par_iter_mut()).enumerate().for_each(body);
+            agents
+                .par_iter_mut()
+                .zip(self.mailboxes.par_iter_mut())
+                .enumerate()
+                .for_each(body);
         } else {
-            agents.iter_mut().zip(self.mailboxes.iter_mut()).enumerate().for_each(body);
+            agents
+                .iter_mut()
+                .zip(self.mailboxes.iter_mut())
+                .enumerate()
+                .for_each(body);
         }
         match self.mailboxes.iter().find_map(|m| m.error.clone()) {
             Some(e) => Err(e),
@@ -272,7 +304,11 @@ impl<M: Message> Router<M> {
                 }
             }
             // Bytes put on each edge this round, for the budget.
-            let mut used = if budget.is_some() { vec![0u64; neighbors.len()] } else { Vec::new() };
+            let mut used = if budget.is_some() {
+                vec![0u64; neighbors.len()]
+            } else {
+                Vec::new()
+            };
             for (slot, msg) in mailbox.pending.drain(..) {
                 let slot = slot as usize;
                 let to = neighbors[slot];
@@ -283,7 +319,10 @@ impl<M: Message> Router<M> {
                 sender.counters.bytes_sent += bytes;
                 // Draw for every message, so the stream does not depend on other faults.
                 let lost = sender.rng.random_bool(drop_prob);
-                let link_down = sender.down.iter().any(|&(s, t0, t1)| s == slot && t0 <= t_s && t_s <= t1);
+                let link_down = sender
+                    .down
+                    .iter()
+                    .any(|&(s, t0, t1)| s == slot && t0 <= t_s && t_s <= t1);
                 let over_budget = budget.is_some_and(|b| {
                     used[slot] += bytes;
                     used[slot] > b
@@ -301,9 +340,17 @@ impl<M: Message> Router<M> {
             }
         };
         if self.parallel {
-            self.senders.par_iter_mut().zip(self.mailboxes.par_iter_mut()).enumerate().for_each(body);
+            self.senders
+                .par_iter_mut()
+                .zip(self.mailboxes.par_iter_mut())
+                .enumerate()
+                .for_each(body);
         } else {
-            self.senders.iter_mut().zip(self.mailboxes.iter_mut()).enumerate().for_each(body);
+            self.senders
+                .iter_mut()
+                .zip(self.mailboxes.iter_mut())
+                .enumerate()
+                .for_each(body);
         }
     }
 
@@ -320,7 +367,9 @@ impl<M: Message> Router<M> {
     /// Messages currently in flight (sent, not yet delivered or retired).
     #[must_use]
     pub fn in_flight(&self) -> usize {
-        self.senders.iter().map(|s| s.queues.iter().map(VecDeque::len).sum::<usize>()).sum()
+        self.senders
+            .iter()
+            .map(|s| s.queues.iter().map(VecDeque::len).sum::<usize>())
+            .sum()
     }
 }
-

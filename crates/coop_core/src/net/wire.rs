@@ -42,9 +42,19 @@ pub fn encode<M: Serialize>(
 ) -> Result<Vec<u8>, WireError> {
     let payload = postcard::to_allocvec(msg).map_err(|e| WireError::Payload(e.to_string()))?;
     if payload.len() > MAX_PAYLOAD_BYTES {
-        return Err(WireError::PayloadTooLarge { len: payload.len(), max: MAX_PAYLOAD_BYTES });
+        return Err(WireError::PayloadTooLarge {
+            len: payload.len(),
+            max: MAX_PAYLOAD_BYTES,
+        });
     }
-    let env = Envelope { version: WIRE_VERSION, from, to, round, seq, payload: &payload };
+    let env = Envelope {
+        version: WIRE_VERSION,
+        from,
+        to,
+        round,
+        seq,
+        payload: &payload,
+    };
     postcard::to_allocvec(&env).map_err(|e| WireError::Malformed(e.to_string()))
 }
 
@@ -53,15 +63,23 @@ pub fn decode_envelope(bytes: &[u8]) -> Result<Envelope<'_>, WireError> {
     let first = *bytes.first().ok_or(WireError::Empty)?;
     // The version is a u8, written raw by postcard; check it before reading anything else.
     if first != WIRE_VERSION {
-        return Err(WireError::Version { found: first, expected: WIRE_VERSION });
+        return Err(WireError::Version {
+            found: first,
+            expected: WIRE_VERSION,
+        });
     }
     let (env, rest): (Envelope<'_>, &[u8]) =
         postcard::take_from_bytes(bytes).map_err(|e| WireError::Malformed(e.to_string()))?;
     if env.payload.len() > MAX_PAYLOAD_BYTES {
-        return Err(WireError::PayloadTooLarge { len: env.payload.len(), max: MAX_PAYLOAD_BYTES });
+        return Err(WireError::PayloadTooLarge {
+            len: env.payload.len(),
+            max: MAX_PAYLOAD_BYTES,
+        });
     }
     if !rest.is_empty() {
-        return Err(WireError::Trailing { trailing: rest.len() });
+        return Err(WireError::Trailing {
+            trailing: rest.len(),
+        });
     }
     Ok(env)
 }
@@ -86,7 +104,13 @@ pub const fn varint_len(mut v: u64) -> usize {
 
 /// Size of the encoded envelope without building it: what the accounting counts per message.
 #[must_use]
-pub const fn envelope_len(from: RobotId, to: RobotId, round: u64, seq: u64, payload: usize) -> usize {
+pub const fn envelope_len(
+    from: RobotId,
+    to: RobotId,
+    round: u64,
+    seq: u64,
+    payload: usize,
+) -> usize {
     1 + varint_len(from as u64)
         + varint_len(to as u64)
         + varint_len(round)
@@ -144,17 +168,29 @@ mod tests {
         // version, from, to, round, seq, then a length prefix of u64::MAX-ish.
         let mut bytes = vec![WIRE_VERSION, 0, 1, 0, 0];
         bytes.extend([0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01]);
-        assert!(matches!(decode_envelope(&bytes), Err(WireError::Malformed(_))));
+        assert!(matches!(
+            decode_envelope(&bytes),
+            Err(WireError::Malformed(_))
+        ));
     }
 
     #[test]
     fn wrong_version_and_trailing_bytes_are_rejected() {
         let mut bytes = encode(1, 2, 3, 4, &7.5f64).unwrap();
         bytes[0] = 9;
-        assert_eq!(decode_envelope(&bytes), Err(WireError::Version { found: 9, expected: 1 }));
+        assert_eq!(
+            decode_envelope(&bytes),
+            Err(WireError::Version {
+                found: 9,
+                expected: 1
+            })
+        );
         let mut bytes = encode(1, 2, 3, 4, &7.5f64).unwrap();
         bytes.push(0);
-        assert_eq!(decode_envelope(&bytes), Err(WireError::Trailing { trailing: 1 }));
+        assert_eq!(
+            decode_envelope(&bytes),
+            Err(WireError::Trailing { trailing: 1 })
+        );
         assert_eq!(decode_envelope(&[]), Err(WireError::Empty));
     }
 }

@@ -28,13 +28,18 @@ impl Friction {
     /// Force and torque on the payload given its centre-of-mass velocity and spin.
     #[must_use]
     pub fn wrench(&self, v_com_in_world: &Vector2<f64>, omega_rad_s: f64) -> (Vector2<f64>, f64) {
-        let eps = if self.regularization > 0.0 { self.regularization } else { 1e-3 };
+        let eps = if self.regularization > 0.0 {
+            self.regularization
+        } else {
+            1e-3
+        };
         let speed = v_com_in_world.norm();
         let mut f = -self.viscous_n_s_per_m * v_com_in_world;
         if speed > 0.0 {
             f -= self.coulomb_n * (speed / eps).tanh() * v_com_in_world / speed;
         }
-        let tau = -self.viscous_n_m_s_per_rad * omega_rad_s - self.coulomb_n_m * (omega_rad_s / eps).tanh();
+        let tau = -self.viscous_n_m_s_per_rad * omega_rad_s
+            - self.coulomb_n_m * (omega_rad_s / eps).tanh();
         (f, tau)
     }
 }

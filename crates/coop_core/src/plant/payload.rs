@@ -81,11 +81,17 @@ fn payload_collider(shape: &Shape) -> ColliderBuilder {
             let idx: Vec<[u32; 2]> = (0..k).map(|j| [j, (j + 1) % k]).collect();
             ColliderBuilder::polyline(pts, Some(idx))
         }
-        Shape::Box { half_extents_m: [hx, hy] } => ColliderBuilder::cuboid(*hx, *hy),
+        Shape::Box {
+            half_extents_m: [hx, hy],
+        } => ColliderBuilder::cuboid(*hx, *hy),
         Shape::Polygon { vertices_m } => {
-            let pts: Vec<_> = vertices_m.iter().map(|[x, y]| Vector::new(*x, *y)).collect();
+            let pts: Vec<_> = vertices_m
+                .iter()
+                .map(|[x, y]| Vector::new(*x, *y))
+                .collect();
             // Validation has checked convexity; a degenerate hull falls back to a polyline.
-            ColliderBuilder::convex_hull(&pts).unwrap_or_else(|| ColliderBuilder::polyline(pts, None))
+            ColliderBuilder::convex_hull(&pts)
+                .unwrap_or_else(|| ColliderBuilder::polyline(pts, None))
         }
     }
 }
@@ -117,27 +123,52 @@ impl PayloadPlant {
         {
             let b = &mut world.bodies[body];
             b.recompute_mass_properties_from_colliders(&world.colliders);
-            b.set_linvel(Vector::new(cfg.initial_twist[0], cfg.initial_twist[1]), true);
+            b.set_linvel(
+                Vector::new(cfg.initial_twist[0], cfg.initial_twist[1]),
+                true,
+            );
             b.set_angvel(cfg.initial_twist[2], true);
         }
         for o in &cfg.obstacles {
             let (center, hx, hy, angle) = match o {
-                Obstacle::Wall { from_m, to_m, thickness_m } => {
+                Obstacle::Wall {
+                    from_m,
+                    to_m,
+                    thickness_m,
+                } => {
                     let a = Vector2::from(*from_m);
                     let b = Vector2::from(*to_m);
                     let d = b - a;
-                    ((a + b) / 2.0, d.norm() / 2.0, thickness_m / 2.0, d.y.atan2(d.x))
+                    (
+                        (a + b) / 2.0,
+                        d.norm() / 2.0,
+                        thickness_m / 2.0,
+                        d.y.atan2(d.x),
+                    )
                 }
-                Obstacle::Box { center_m, half_extents_m, angle_rad } => {
-                    (Vector2::from(*center_m), half_extents_m[0], half_extents_m[1], *angle_rad)
-                }
+                Obstacle::Box {
+                    center_m,
+                    half_extents_m,
+                    angle_rad,
+                } => (
+                    Vector2::from(*center_m),
+                    half_extents_m[0],
+                    half_extents_m[1],
+                    *angle_rad,
+                ),
             };
             world.insert(
                 RigidBodyBuilder::fixed().pose(Pose::new(to_rapier(&center), angle)),
                 ColliderBuilder::cuboid(hx, hy),
             );
         }
-        Self { world, body, mounts: cfg.robots.clone(), friction: cfg.friction, physics: cfg.physics }
+        Self {
+            world,
+            body,
+            mounts: cfg.robots.clone(),
+            friction: cfg.friction,
+            physics: cfg.physics,
+        }
     }
 
     #[must_use]
@@ -173,7 +204,11 @@ impl PayloadPlant {
     #[must_use]
     pub fn total_inertia_kg_m2(&self) -> f64 {
         let mp = self.world.bodies[self.body].mass_properties().local_mprops;
-        if mp.inv_principal_inertia > 0.0 { 1.0 / mp.inv_principal_inertia } else { 0.0 }
+        if mp.inv_principal_inertia > 0.0 {
+            1.0 / mp.inv_principal_inertia
+        } else {
+            0.0
+        }
     }
 
     /// Applies each robot's force at its attachment point (forces are reset every step), plus
@@ -184,7 +219,10 @@ impl PayloadPlant {
         }
         let snap = self.snapshot();
         let b = &mut self.world.bodies[self.body];
+        // rapier keeps user forces and torques across steps; clear both (reset_forces alone
+        // leaves the torque accumulating).
         b.reset_forces(true);
+        b.reset_torques(true);
         for (m, f) in self.mounts.iter().zip(forces_in_world) {
             let p = snap.point_in_world(&m.attach_in_body);
             b.add_force_at_point(to_rapier(f), to_rapier(&p), true);

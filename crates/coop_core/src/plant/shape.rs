@@ -8,13 +8,22 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Shape {
-    Disc { radius_m: f64 },
+    Disc {
+        radius_m: f64,
+    },
     /// An annulus of outer radius `radius_m` and radial thickness `width_m` (a thin hoop when
     /// `width_m` is small: I = m r²).
-    Ring { radius_m: f64, width_m: f64 },
-    Box { half_extents_m: [f64; 2] },
+    Ring {
+        radius_m: f64,
+        width_m: f64,
+    },
+    Box {
+        half_extents_m: [f64; 2],
+    },
     /// A convex polygon, vertices counter-clockwise around the origin.
-    Polygon { vertices_m: Vec<[f64; 2]> },
+    Polygon {
+        vertices_m: Vec<[f64; 2]>,
+    },
 }
 
 /// Area (m²) and polar second moment of area about the geometric centre (m⁴).
@@ -23,11 +32,19 @@ pub fn area_and_polar_moment(shape: &Shape) -> (f64, f64) {
     use std::f64::consts::PI;
     match shape {
         Shape::Disc { radius_m: r } => (PI * r * r, PI * r.powi(4) / 2.0),
-        Shape::Ring { radius_m: ro, width_m: w } => {
+        Shape::Ring {
+            radius_m: ro,
+            width_m: w,
+        } => {
             let ri = (ro - w).max(0.0);
-            (PI * (ro * ro - ri * ri), PI * (ro.powi(4) - ri.powi(4)) / 2.0)
+            (
+                PI * (ro * ro - ri * ri),
+                PI * (ro.powi(4) - ri.powi(4)) / 2.0,
+            )
         }
-        Shape::Box { half_extents_m: [hx, hy] } => {
+        Shape::Box {
+            half_extents_m: [hx, hy],
+        } => {
             let a = 4.0 * hx * hy;
             (a, a * (hx * hx + hy * hy) / 3.0)
         }
@@ -84,7 +101,9 @@ impl MassSpec {
         let (area, j0) = area_and_polar_moment(shape);
         let c = centroid(shape);
         let j_centroid = j0 - area * c.norm_squared();
-        let mass = self.mass_kg.unwrap_or_else(|| self.density_kg_m2.unwrap_or(1.0) * area);
+        let mass = self
+            .mass_kg
+            .unwrap_or_else(|| self.density_kg_m2.unwrap_or(1.0) * area);
         let inertia = self.inertia_kg_m2.unwrap_or(mass * j_centroid / area);
         (mass, inertia)
     }
@@ -95,8 +114,16 @@ impl MassSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Obstacle {
     /// A wall from one point to another, `thickness_m` thick.
-    Wall { from_m: [f64; 2], to_m: [f64; 2], thickness_m: f64 },
-    Box { center_m: [f64; 2], half_extents_m: [f64; 2], angle_rad: f64 },
+    Wall {
+        from_m: [f64; 2],
+        to_m: [f64; 2],
+        thickness_m: f64,
+    },
+    Box {
+        center_m: [f64; 2],
+        half_extents_m: [f64; 2],
+        angle_rad: f64,
+    },
 }
 
 #[cfg(test)]
@@ -105,7 +132,9 @@ mod tests {
 
     #[test]
     fn polygon_matches_box() {
-        let b = Shape::Box { half_extents_m: [0.3, 0.2] };
+        let b = Shape::Box {
+            half_extents_m: [0.3, 0.2],
+        };
         let p = Shape::Polygon {
             vertices_m: vec![[-0.3, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.3, 0.2]],
         };
@@ -116,8 +145,15 @@ mod tests {
 
     #[test]
     fn thin_ring_inertia_is_m_r_squared() {
-        let s = Shape::Ring { radius_m: 0.5, width_m: 1e-4 };
-        let (m, i) = MassSpec { mass_kg: Some(2.0), ..Default::default() }.resolve(&s);
+        let s = Shape::Ring {
+            radius_m: 0.5,
+            width_m: 1e-4,
+        };
+        let (m, i) = MassSpec {
+            mass_kg: Some(2.0),
+            ..Default::default()
+        }
+        .resolve(&s);
         assert!((i - m * 0.25).abs() < 1e-3 * m * 0.25);
     }
 }

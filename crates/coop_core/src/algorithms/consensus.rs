@@ -1,0 +1,66 @@
+//! `consensus`: each robot holds one number and the team averages it over the message layer
+//! with Metropolis weights ([`crate::blocks::consensus`]). It applies no force; it exists to
+//! exercise and measure the message layer with a real block.
+
+use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
+use crate::blocks::consensus::{ConsensusMsg, MetropolisAverager};
+use crate::net::{Inbox, Outbox};
+
+#[derive(Debug, Clone)]
+pub struct ConsensusAgent {
+    avg: MetropolisAverager,
+    /// Scratch for one round's arrivals, kept to avoid allocating every round.
+    arrived: Vec<ConsensusMsg>,
+}
+
+impl ConsensusAgent {
+    /// Built from the robot's own context and its own initial value only.
+    #[must_use]
+    pub fn new(ctx: &AgentContext, initial_value: f64) -> Self {
+        Self {
+            avg: MetropolisAverager::new(initial_value, ctx.neighbors.len() as u32),
+            arrived: Vec::with_capacity(ctx.neighbors.len()),
+        }
+    }
+
+    #[must_use]
+    pub fn value(&self) -> f64 {
+        self.avg.value
+    }
+}
+
+impl Agent for ConsensusAgent {
+    type Msg = ConsensusMsg;
+    const PROBES: &'static [ProbeSpec] = &[ProbeSpec {
+        name: "x",
+        width: 1,
+    }];
+
+    fn sense(&mut self, _local: &Local) {}
+
+    fn exchange(
+        &mut self,
+        _round: u32,
+        inbox: &Inbox<'_, ConsensusMsg>,
+        out: &mut Outbox<'_, ConsensusMsg>,
+    ) {
+        // With latency > 1 several values of one neighbour may arrive at once; each is one
+        // Metropolis term, as if its rounds had been merged.
+        self.arrived.clear();
+        self.arrived.extend(inbox.iter().map(|(_, m)| *m));
+        self.avg.update(self.arrived.iter().copied());
+        out.broadcast(&self.avg.message());
+    }
+
+    fn act(&mut self) -> Command {
+        Command::Idle
+    }
+
+    fn probe(&self, out: &mut [f64]) {
+        out[0] = self.avg.value;
+    }
+
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self) + self.arrived.capacity() * std::mem::size_of::<ConsensusMsg>()
+    }
+}

@@ -1,0 +1,239 @@
+//! The scenario format. Every struct rejects unknown keys, every physical field carries its unit.
+
+use crate::algorithms::transport_pi::TransportPiGains;
+use crate::net::ChannelModel;
+use crate::plant::{Friction, Obstacle, Shape};
+use serde::{Deserialize, Serialize};
+
+/// A whole run, as a user writes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    #[serde(default)]
+    pub name: String,
+    pub payload: PayloadSpec,
+    pub robots: Vec<RobotSpec>,
+    #[serde(default)]
+    pub graph: GraphSpec,
+    pub algorithm: AlgorithmSpec,
+    #[serde(default)]
+    pub noise: NoiseSpec,
+    #[serde(default)]
+    pub channel: ChannelModel,
+    /// Synchronous communication rounds per control step (R).
+    #[serde(default = "one")]
+    pub rounds_per_step: u32,
+    #[serde(default)]
+    pub initial: InitialSpec,
+    #[serde(default)]
+    pub friction: Friction,
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    pub duration_s: f64,
+    pub dt_s: f64,
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default)]
+    pub record: RecordSpec,
+    #[serde(default)]
+    pub execution: ExecutionSpec,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The load: outline, mass properties and where its centre of mass sits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    pub shape: Shape,
+    pub mass_kg: Option<f64>,
+    /// About the load's own centre of mass. Default: uniform lamina of the shape.
+    pub inertia_kg_m2: Option<f64>,
+    /// Areal density, used when `mass_kg` is not given.
+    pub density_kg_m2: Option<f64>,
+    /// The load's centre of mass in its body frame (origin = geometric centre).
+    #[serde(default)]
+    pub com_offset_m: [f64; 2],
+}
+
+/// One robot: where it holds the load (body frame, origin = geometric centre) and its mass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    pub attach_m: [f64; 2],
+    #[serde(default)]
+    pub mass_kg: f64,
+}
+
+/// Who can talk to whom.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GraphSpec {
+    #[default]
+    Ring,
+    Line,
+    Complete,
+    Star {
+        #[serde(default)]
+        center: u32,
+    },
+    /// Each robot to its k nearest others by attachment point, symmetrised.
+    KNearest {
+        k: u32,
+    },
+    /// Robots whose attachment points are within `radius_m`.
+    Disk {
+        radius_m: f64,
+    },
+    /// n points uniform in the unit square drawn from `seed`, linked within `radius`.
+    RandomGeometric {
+        radius: f64,
+        seed: u64,
+    },
+    Explicit {
+        edges: Vec<[u32; 2]>,
+    },
+}
+
+/// Which controller/estimator every robot runs, with its parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AlgorithmSpec {
+    /// Farivarnejad & Berman, eqs. (3) and (39).
+    TransportPi {
+        k: f64,
+        #[serde(default)]
+        k_i: f64,
+        v_des_m_s: [f64; 2],
+    },
+    /// Metropolis average consensus of one value per robot. `values` gives each robot's
+    /// initial value; without it each robot draws its own uniformly in [0, 1) from its seed.
+    Consensus {
+        #[serde(default)]
+        values: Option<Vec<f64>>,
+    },
+}
+
+impl AlgorithmSpec {
+    #[must_use]
+    pub fn kind(&self) -> &'static str {
+        match self {
+            AlgorithmSpec::TransportPi { .. } => "transport_pi",
+            AlgorithmSpec::Consensus { .. } => "consensus",
+        }
+    }
+
+    #[must_use]
+    pub fn transport_pi_gains(&self) -> Option<TransportPiGains> {
+        match *self {
+            AlgorithmSpec::TransportPi { k, k_i, v_des_m_s } => {
+                Some(TransportPiGains { k, k_i, v_des_m_s })
+            }
+            AlgorithmSpec::Consensus { .. } => None,
+        }
+    }
+}
+
+/// Sensor noise, Gaussian, drawn from each robot's own stream.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseSpec {
+    /// Standard deviation of each component of the measured contact-point velocity.
+    pub velocity_std_m_s: f64,
+    /// Standard deviation of each component of the robot's reading of its own applied force.
+    pub force_std_n: f64,
+}
+
+/// The payload's state at t = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialSpec {
+    /// Body-frame origin (x, y) in m and angle in rad.
+    pub pose: [f64; 3],
+    /// Velocity of the system's centre of mass (m/s) and spin (rad/s).
+    pub twist: [f64; 3],
+}
+
+/// What the recorder keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Channel {
+    /// Pose, centre of mass and twist of the payload: (T, 3), (T, 2), (T, 3).
+    Payload,
+    /// Attachment points in the world: (T, n, 2).
+    Robots,
+    /// Applied forces: (T, n, 2).
+    Forces,
+    /// Measured contact-point velocities: (T, n, 2).
+    Velocities,
+    /// Every probe of every agent: (T, n, width).
+    Estimates,
+    /// Cumulative per-robot traffic counters: (T, n, 8).
+    Network,
+}
+
+impl Channel {
+    pub const ALL: [Channel; 6] = [
+        Channel::Payload,
+        Channel::Robots,
+        Channel::Forces,
+        Channel::Velocities,
+        Channel::Estimates,
+        Channel::Network,
+    ];
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordSpec {
+    /// Keep one sample every `every` steps (t = 0 is always kept).
+    pub every: u32,
+    pub channels: Vec<Channel>,
+    /// Refuse to run when the recording would exceed this many bytes.
+    pub max_bytes: u64,
+}
+
+impl Default for RecordSpec {
+    fn default() -> Self {
+        Self {
+            every: 1,
+            channels: vec![
+                Channel::Payload,
+                Channel::Robots,
+                Channel::Forces,
+                Channel::Velocities,
+                Channel::Estimates,
+            ],
+            max_bytes: 4 << 30,
+        }
+    }
+}
+
+/// How the run is executed. Never changes results: serial and parallel are bit-identical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExecutionSpec {
+    /// Worker threads; 0 means one per core.
+    pub threads: u32,
+    /// Teams smaller than this run serially (the split costs more than it saves).
+    pub parallel_min_robots: u32,
+    /// Integrate the payload (false freezes it: for benchmarks of the agents alone).
+    #[serde(default = "yes")]
+    pub physics: bool,
+}
+
+impl Default for ExecutionSpec {
+    fn default() -> Self {
+        Self {
+            threads: 0,
+            parallel_min_robots: 4096,
+            physics: true,
+        }
+    }
+}

@@ -1,0 +1,345 @@
+//! Checks a [`ScenarioSpec`] before anything is built. The first problem found is returned,
+//! naming the field and the reason.
+
+use super::spec::*;
+use crate::error::ScenarioError;
+use crate::plant::{Obstacle, Shape};
+
+type R = Result<(), ScenarioError>;
+
+fn err(field: impl Into<String>, reason: impl Into<String>) -> R {
+    Err(ScenarioError::new(field, reason))
+}
+
+fn finite(field: &str, v: f64) -> R {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        err(field, format!("must be a finite number, got {v}"))
+    }
+}
+
+fn positive(field: &str, v: f64) -> R {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        err(field, format!("must be > 0, got {v}"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> R {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        err(field, format!("must be ≥ 0, got {v}"))
+    }
+}
+
+fn finite_all(field: &str, vs: &[f64]) -> R {
+    for (i, v) in vs.iter().enumerate() {
+        finite(&format!("{field}[{i}]"), *v)?;
+    }
+    Ok(())
+}
+
+/// Two attachment points closer than this are "the same point".
+pub const SAME_POINT_M: f64 = 1e-9;
+
+pub fn validate(s: &ScenarioSpec) -> R {
+    validate_payload(&s.payload)?;
+    validate_robots(&s.robots)?;
+    let n = s.robots.len() as u32;
+    validate_graph(&s.graph, n)?;
+    validate_algorithm(&s.algorithm, n)?;
+    non_negative("noise.velocity_std_m_s", s.noise.velocity_std_m_s)?;
+    non_negative("noise.force_std_n", s.noise.force_std_n)?;
+    validate_channel(s, n)?;
+    finite_all("initial.pose", &s.initial.pose)?;
+    finite_all("initial.twist", &s.initial.twist)?;
+    let f = &s.friction;
+    non_negative("friction.viscous_n_s_per_m", f.viscous_n_s_per_m)?;
+    non_negative("friction.viscous_n_m_s_per_rad", f.viscous_n_m_s_per_rad)?;
+    non_negative("friction.coulomb_n", f.coulomb_n)?;
+    non_negative("friction.coulomb_n_m", f.coulomb_n_m)?;
+    non_negative("friction.regularization", f.regularization)?;
+    for (i, o) in s.obstacles.iter().enumerate() {
+        let p = format!("obstacles[{i}]");
+        match o {
+            Obstacle::Wall {
+                from_m,
+                to_m,
+                thickness_m,
+            } => {
+                finite_all(&format!("{p}.from_m"), from_m)?;
+                finite_all(&format!("{p}.to_m"), to_m)?;
+                positive(&format!("{p}.thickness_m"), *thickness_m)?;
+                if from_m == to_m {
+                    return err(format!("{p}.to_m"), "a wall needs two distinct end points");
+                }
+            }
+            Obstacle::Box {
+                center_m,
+                half_extents_m,
+                angle_rad,
+            } => {
+                finite_all(&format!("{p}.center_m"), center_m)?;
+                positive(&format!("{p}.half_extents_m[0]"), half_extents_m[0])?;
+                positive(&format!("{p}.half_extents_m[1]"), half_extents_m[1])?;
+                finite(&format!("{p}.angle_rad"), *angle_rad)?;
+            }
+        }
+    }
+    positive("dt_s", s.dt_s)?;
+    finite("duration_s", s.duration_s)?;
+    if s.duration_s < s.dt_s {
+        return err(
+            "duration_s",
+            format!("must be ≥ dt_s = {}, got {}", s.dt_s, s.duration_s),
+        );
+    }
+    if s.duration_s / s.dt_s > 1e9 {
+        return err("duration_s", "more than 10⁹ steps");
+    }
+    validate_record(s)?;
+    Ok(())
+}
+
+fn validate_payload(p: &PayloadSpec) -> R {
+    match &p.shape {
+        Shape::Disc { radius_m } => positive("payload.shape.radius_m", *radius_m)?,
+        Shape::Ring { radius_m, width_m } => {
+            positive("payload.shape.radius_m", *radius_m)?;
+            positive("payload.shape.width_m", *width_m)?;
+            if width_m > radius_m {
+                return err("payload.shape.width_m", "must not exceed radius_m");
+            }
+        }
+        Shape::Box { half_extents_m } => {
+            positive("payload.shape.half_extents_m[0]", half_extents_m[0])?;
+            positive("payload.shape.half_extents_m[1]", half_extents_m[1])?;
+        }
+        Shape::Polygon { vertices_m } => {
+            if vertices_m.len() < 3 {
+                return err(
+                    "payload.shape.vertices_m",
+                    "a polygon needs at least 3 vertices",
+                );
+            }
+            for (i, v) in vertices_m.iter().enumerate() {
+                finite_all(&format!("payload.shape.vertices_m[{i}]"), v)?;
+            }
+            let k = vertices_m.len();
+            for i in 0..k {
+                let [ax, ay] = vertices_m[i];
+                let [bx, by] = vertices_m[(i + 1) % k];
+                let [cx, cy] = vertices_m[(i + 2) % k];
+                let cross = (bx - ax) * (cy - by) - (by - ay) * (cx - bx);
+                if cross <= 0.0 {
+                    return err(
+                        "payload.shape.vertices_m",
+                        format!(
+                            "must be convex and counter-clockwise (turn at vertex {} is not left)",
+                            (i + 1) % k
+                        ),
+                    );
+                }
+            }
+        }
+    }
+    match (p.mass_kg, p.density_kg_m2) {
+        (Some(m), None) => positive("payload.mass_kg", m)?,
+        (None, Some(d)) => positive("payload.density_kg_m2", d)?,
+        (Some(_), Some(_)) => {
+            return err(
+                "payload.density_kg_m2",
+                "give either mass_kg or density_kg_m2, not both",
+            );
+        }
+        (None, None) => return err("payload.mass_kg", "give mass_kg or density_kg_m2"),
+    }
+    if let Some(i) = p.inertia_kg_m2 {
+        positive("payload.inertia_kg_m2", i)?;
+    }
+    finite_all("payload.com_offset_m", &p.com_offset_m)
+}
+
+fn validate_robots(robots: &[RobotSpec]) -> R {
+    if robots.len() < 2 {
+        return err(
+            "robots",
+            format!("need at least 2 robots, got {}", robots.len()),
+        );
+    }
+    if robots.len() > u32::MAX as usize / 2 {
+        return err("robots", "too many robots");
+    }
+    for (i, r) in robots.iter().enumerate() {
+        finite_all(&format!("robots[{i}].attach_m"), &r.attach_m)?;
+        non_negative(&format!("robots[{i}].mass_kg"), r.mass_kg)?;
+    }
+    // Sort by x so duplicate points are found in O(n log n) even for big teams.
+    let mut order: Vec<usize> = (0..robots.len()).collect();
+    order.sort_by(|&a, &b| robots[a].attach_m[0].total_cmp(&robots[b].attach_m[0]));
+    for (w, &i) in order.iter().enumerate() {
+        for &j in order[w + 1..].iter() {
+            let (a, b) = (robots[i].attach_m, robots[j].attach_m);
+            if b[0] - a[0] > SAME_POINT_M {
+                break;
+            }
+            if (a[0] - b[0]).hypot(a[1] - b[1]) <= SAME_POINT_M {
+                let (lo, hi) = (i.min(j), i.max(j));
+                return err(
+                    format!("robots[{hi}].attach_m"),
+                    format!("robots {lo} and {hi} are attached at the same point {a:?}"),
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn validate_graph(g: &GraphSpec, n: u32) -> R {
+    match g {
+        GraphSpec::Star { center } if *center >= n => err(
+            "graph.center",
+            format!("robot {center} does not exist (robots are 0..{n})"),
+        ),
+        GraphSpec::KNearest { k } if *k == 0 || *k >= n => err(
+            "graph.k",
+            format!("must be in 1..{n} for {n} robots, got {k}"),
+        ),
+        GraphSpec::Disk { radius_m } => positive("graph.radius_m", *radius_m),
+        GraphSpec::RandomGeometric { radius, .. } => positive("graph.radius", *radius),
+        GraphSpec::Explicit { edges } => {
+            for (i, [a, b]) in edges.iter().enumerate() {
+                for x in [a, b] {
+                    if *x >= n {
+                        return err(
+                            format!("graph.edges[{i}]"),
+                            format!("edge ({a}, {b}) names robot {x}, but robots are 0..{n}"),
+                        );
+                    }
+                }
+                if a == b {
+                    return err(
+                        format!("graph.edges[{i}]"),
+                        format!("edge ({a}, {b}) is a self-loop"),
+                    );
+                }
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
+fn validate_algorithm(a: &AlgorithmSpec, n: u32) -> R {
+    match a {
+        AlgorithmSpec::TransportPi { k, k_i, v_des_m_s } => {
+            positive("algorithm.k", *k)?;
+            non_negative("algorithm.k_i", *k_i)?;
+            finite_all("algorithm.v_des_m_s", v_des_m_s)
+        }
+        AlgorithmSpec::Consensus { values } => {
+            if let Some(v) = values {
+                if v.len() != n as usize {
+                    return err(
+                        "algorithm.values",
+                        format!("needs one value per robot ({n}), got {}", v.len()),
+                    );
+                }
+                finite_all("algorithm.values", v)?;
+            }
+            Ok(())
+        }
+    }
+}
+
+fn validate_channel(s: &ScenarioSpec, n: u32) -> R {
+    let c = &s.channel;
+    if c.latency_rounds < 1 {
+        return err(
+            "channel.latency_rounds",
+            "must be ≥ 1 (rounds are synchronous)",
+        );
+    }
+    finite("channel.drop_prob", c.drop_prob)?;
+    if !(0.0..=1.0).contains(&c.drop_prob) {
+        return err(
+            "channel.drop_prob",
+            format!("must be in [0, 1], got {}", c.drop_prob),
+        );
+    }
+    if c.byte_budget_per_round == Some(0) {
+        return err(
+            "channel.byte_budget_per_round",
+            "must be > 0 (omit it for no budget)",
+        );
+    }
+    for (i, f) in c.link_failures.iter().enumerate() {
+        let p = format!("channel.link_failures[{i}]");
+        for x in [f.a, f.b] {
+            if x >= n {
+                return err(
+                    format!("{p}"),
+                    format!("robot {x} does not exist (robots are 0..{n})"),
+                );
+            }
+        }
+        finite(&format!("{p}.t0_s"), f.t0_s)?;
+        finite(&format!("{p}.t1_s"), f.t1_s)?;
+        if f.t1_s < f.t0_s {
+            return err(format!("{p}.t1_s"), "must be ≥ t0_s");
+        }
+    }
+    for (i, cr) in c.crashes.iter().enumerate() {
+        if cr.robot >= n {
+            return err(
+                format!("channel.crashes[{i}].robot"),
+                format!("robot {} does not exist (robots are 0..{n})", cr.robot),
+            );
+        }
+        non_negative(&format!("channel.crashes[{i}].t_s"), cr.t_s)?;
+    }
+    if s.rounds_per_step > 1000 {
+        return err(
+            "rounds_per_step",
+            format!("must be ≤ 1000, got {}", s.rounds_per_step),
+        );
+    }
+    Ok(())
+}
+
+fn validate_record(s: &ScenarioSpec) -> R {
+    let r = &s.record;
+    if r.every < 1 {
+        return err("record.every", "must be ≥ 1");
+    }
+    let steps = (s.duration_s / s.dt_s).round() as u64;
+    let samples = 1 + steps / u64::from(r.every);
+    let n = s.robots.len() as u64;
+    let probe_width = crate::algorithms::probe_width(&s.algorithm) as u64;
+    let mut per_sample: u64 = 8; // t
+    for c in &r.channels {
+        per_sample += 8 * match c {
+            Channel::Payload => 8,
+            Channel::Robots | Channel::Forces | Channel::Velocities => 2 * n,
+            Channel::Estimates => probe_width * n,
+            Channel::Network => 8 * n,
+        };
+    }
+    let total = samples.saturating_mul(per_sample);
+    if total > r.max_bytes {
+        return err(
+            "record",
+            format!(
+                "recording would take {:.1} GiB ({samples} samples × {per_sample} bytes), above record.max_bytes = {:.1} GiB: raise record.every or drop channels",
+                total as f64 / (1u64 << 30) as f64,
+                r.max_bytes as f64 / (1u64 << 30) as f64
+            ),
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,300 @@
+//! The loop of DESIGN.md: sense → R rounds → act → record → physics step.
+//!
+//! Agents are stepped in parallel with rayon when the team is large enough (see
+//! [`ExecutionSpec`]); every per-robot random draw comes from that robot's own stream and every
+//! sum over robots is taken serially in id order, so serial and parallel runs are bit-identical.
+
+use crate::agent::{Agent, AgentContext, Command, Local, probe_width};
+use crate::algorithms::consensus::ConsensusAgent;
+use crate::algorithms::transport_pi::TransportPiAgent;
+use crate::error::CoreError;
+use crate::ids::{Stream, rng_for};
+use crate::net::{NetCounters, Router};
+use crate::plant::PayloadPlant;
+use crate::record::Recording;
+use crate::scenario::{AlgorithmSpec, ExecutionSpec, Plan, ScenarioSpec};
+use nalgebra::Vector2;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+
+/// Told how far a run has got; returning `false` cancels it.
+pub trait Progress: Send {
+    fn tick(&mut self, done_steps: u64, total_steps: u64) -> bool;
+}
+
+/// No progress reporting.
+pub struct Silent;
+
+impl Progress for Silent {
+    fn tick(&mut self, _: u64, _: u64) -> bool {
+        true
+    }
+}
+
+/// What a run produces besides its recording.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    pub recording: Recording,
+    /// Final per-robot traffic counters.
+    pub net_totals: Vec<NetCounters>,
+    /// Per-agent state size in bytes at the end of the run.
+    pub state_bytes: Vec<usize>,
+    /// Things the user should know about the result (never silent).
+    pub warnings: Vec<String>,
+    pub steps: u64,
+    /// Mass and inertia (about the system's centre of mass) as the physics engine has them.
+    pub total_mass_kg: f64,
+    pub total_inertia_kg_m2: f64,
+    pub cancelled: bool,
+}
+
+/// Validates, builds and runs a scenario.
+pub fn run(spec: ScenarioSpec, progress: &mut dyn Progress) -> Result<RunOutput, CoreError> {
+    let plan = Plan::build(spec)?;
+    run_plan(&plan, progress)
+}
+
+/// The context of robot `i`: its id, its neighbours, dt. Nothing else.
+#[must_use]
+pub fn agent_context(plan: &Plan, i: u32) -> AgentContext {
+    AgentContext {
+        id: i,
+        neighbors: plan.graph.neighbors(i).to_vec(),
+        dt_s: plan.spec.dt_s,
+    }
+}
+
+/// Runs an already built plan with the agents its algorithm names.
+pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, CoreError> {
+    let n = plan.n() as u32;
+    match &plan.spec.algorithm {
+        a @ AlgorithmSpec::TransportPi { .. } => {
+            let gains = a.transport_pi_gains().expect("transport_pi spec has gains");
+            let agents = (0..n)
+                .map(|i| TransportPiAgent::new(&agent_context(plan, i), gains))
+                .collect();
+            run_agents(plan, agents, progress)
+        }
+        AlgorithmSpec::Consensus { values } => {
+            let agents = (0..n)
+                .map(|i| {
+                    let ctx = agent_context(plan, i);
+                    let x0 = match values {
+                        Some(v) => v[i as usize],
+                        None => {
+                            rng_for(plan.spec.seed, Stream::AgentInit, u64::from(i)).random::<f64>()
+                        }
+                    };
+                    ConsensusAgent::new(&ctx, x0)
+                })
+                .collect();
+            let mut out = run_agents(plan, agents, progress)?;
+            if !plan.graph.is_connected() {
+                out.warnings.push(
+                    "the communication graph is not connected: consensus agrees only within each component".into(),
+                );
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// Each robot's private I/O: its sensor noise stream and what it applied last step.
+struct RobotIo {
+    rng: ChaCha8Rng,
+    f_applied: Vector2<f64>,
+    v_meas: Vector2<f64>,
+    alive: bool,
+}
+
+fn use_parallel(exec: &ExecutionSpec, n: usize) -> bool {
+    exec.threads != 1 && n >= exec.parallel_min_robots as usize
+}
+
+/// Runs `f` on every (agent, io, probe row) triple, in parallel when asked. Each call touches
+/// only its own robot's data, so the order of calls cannot change the result.
+fn for_each_robot<A: Agent>(
+    parallel: bool,
+    agents: &mut [A],
+    io: &mut [RobotIo],
+    f: impl Fn(usize, &mut A, &mut RobotIo) + Sync + Send,
+) {
+    if parallel {
+        agents
+            .par_iter_mut()
+            .zip(io.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (a, r))| f(i, a, r));
+    } else {
+        agents
+            .iter_mut()
+            .zip(io.iter_mut())
+            .enumerate()
+            .for_each(|(i, (a, r))| f(i, a, r));
+    }
+}
+
+/// The generic loop, for any agent type. Agents come fully built from their own configs.
+pub fn run_agents<A: Agent>(
+    plan: &Plan,
+    agents: Vec<A>,
+    progress: &mut dyn Progress,
+) -> Result<RunOutput, CoreError> {
+    let exec = plan.spec.execution;
+    let parallel = use_parallel(&exec, plan.n());
+    if parallel {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(exec.threads as usize)
+            .build()
+            .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?;
+        pool.install(|| run_loop(plan, agents, true, progress))
+    } else {
+        run_loop(plan, agents, false, progress)
+    }
+}
+
+fn run_loop<A: Agent>(
+    plan: &Plan,
+    mut agents: Vec<A>,
+    parallel: bool,
+    progress: &mut dyn Progress,
+) -> Result<RunOutput, CoreError> {
+    let spec = &plan.spec;
+    let n = plan.n();
+    let dt = spec.dt_s;
+    let rounds = spec.rounds_per_step;
+    let noise = spec.noise;
+    let mut plant = PayloadPlant::new(&plan.plant);
+    let mut router: Router<A::Msg> =
+        Router::new(plan.graph.clone(), &spec.channel, spec.seed, parallel);
+    let mut io: Vec<RobotIo> = (0..n)
+        .map(|i| RobotIo {
+            rng: rng_for(spec.seed, Stream::SensorNoise, i as u64),
+            f_applied: Vector2::zeros(),
+            v_meas: Vector2::zeros(),
+            alive: true,
+        })
+        .collect();
+    let width = probe_width::<A>();
+    let mut rec = Recording::new(n, &spec.record, A::PROBES);
+    let mut probe_row = vec![0.0; n * width];
+    let mut points = vec![Vector2::zeros(); n];
+    let mut forces = vec![Vector2::zeros(); n];
+    let mut vels = vec![Vector2::zeros(); n];
+    let mut alive = vec![true; n];
+    let every = u64::from(spec.record.every);
+    let tick_every = (plan.steps / 200).max(1);
+    let mut cancelled = false;
+
+    for k in 0..=plan.steps {
+        let t_s = k as f64 * dt;
+        let snap = plant.snapshot();
+        // Sense: each robot reads its own contact point, with noise from its own stream.
+        let mounts = plant.mounts();
+        for_each_robot(parallel, &mut agents, &mut io, |i, agent, r| {
+            r.alive = router.alive(i as u32, t_s);
+            if !r.alive {
+                return;
+            }
+            let p = snap.point_in_world(&mounts[i].attach_in_body);
+            let mut v = snap.velocity_at(&p);
+            let mut f = r.f_applied;
+            if noise.velocity_std_m_s > 0.0 {
+                v += noise.velocity_std_m_s * gaussian2(&mut r.rng);
+            }
+            if noise.force_std_n > 0.0 {
+                f += noise.force_std_n * gaussian2(&mut r.rng);
+            }
+            r.v_meas = v;
+            agent.sense(&Local {
+                t_s,
+                v_contact_in_world: v,
+                f_applied_in_world: f,
+            });
+        });
+        // Communicate: R synchronous rounds.
+        for r in 0..rounds {
+            let g = k * u64::from(rounds) + u64::from(r);
+            let alive_now: Vec<bool> = io.iter().map(|x| x.alive).collect();
+            router.exchange(g, &mut agents, |i, agent, inbox, out| {
+                if alive_now[i as usize] {
+                    agent.exchange(r, inbox, out);
+                }
+            })?;
+            router.deliver_and_send(g, t_s);
+        }
+        // Act.
+        for_each_robot(parallel, &mut agents, &mut io, |_, agent, r| {
+            r.f_applied = if r.alive {
+                match agent.act() {
+                    Command::Force(f) => f,
+                    Command::Idle => Vector2::zeros(),
+                }
+            } else {
+                Vector2::zeros()
+            };
+        });
+        for (i, r) in io.iter().enumerate() {
+            forces[i] = r.f_applied;
+            vels[i] = r.v_meas;
+            alive[i] = r.alive;
+        }
+        // Record.
+        if k % every == 0 || k == plan.steps {
+            for (i, m) in plant.mounts().iter().enumerate() {
+                points[i] = snap.point_in_world(&m.attach_in_body);
+            }
+            if width > 0 {
+                for (i, a) in agents.iter().enumerate() {
+                    let row = &mut probe_row[i * width..(i + 1) * width];
+                    if alive[i] {
+                        a.probe(row)
+                    } else {
+                        row.fill(f64::NAN)
+                    }
+                }
+            }
+            rec.push(
+                t_s,
+                &snap,
+                &points,
+                &vels,
+                &forces,
+                &alive,
+                &probe_row,
+                |i| router.counters(i as u32),
+            );
+        }
+        if k == plan.steps {
+            break;
+        }
+        // Step the world (forces summed serially in robot order).
+        plant.apply_and_step(&forces);
+        if k % tick_every == 0 && !progress.tick(k, plan.steps) {
+            cancelled = true;
+            break;
+        }
+    }
+    progress.tick(plan.steps, plan.steps);
+    let mut warnings = Vec::new();
+    if cancelled {
+        warnings
+            .push("the run was cancelled before its end: the recording stops early".to_string());
+    }
+    Ok(RunOutput {
+        recording: rec,
+        net_totals: (0..n).map(|i| router.counters(i as u32)).collect(),
+        state_bytes: agents.iter().map(Agent::state_bytes).collect(),
+        warnings,
+        steps: plan.steps,
+        total_mass_kg: plant.total_mass_kg(),
+        total_inertia_kg_m2: plant.total_inertia_kg_m2(),
+        cancelled,
+    })
+}
+
+fn gaussian2(rng: &mut ChaCha8Rng) -> Vector2<f64> {
+    Vector2::new(rng.sample(StandardNormal), rng.sample(StandardNormal))
+}
