@@ -1,0 +1,75 @@
+//! Same scenario and seed ⇒ bit-identical results; 1 thread vs 2 threads ⇒ bit-identical.
+
+mod common;
+
+use coop_core::scenario::{Channel, GraphSpec};
+use coop_core::sim::{Silent, run};
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn fingerprint(out: &coop_core::RunOutput) -> Vec<Vec<u64>> {
+    let r = &out.recording;
+    let mut f = vec![
+        bits(&r.t_s),
+        bits(&r.payload_pose),
+        bits(&r.payload_twist),
+        bits(&r.robot_force),
+        bits(&r.robot_vel),
+    ];
+    f.extend(r.estimates.iter().map(|e| bits(&e.data)));
+    f.push(r.network.clone());
+    f
+}
+
+fn noisy_consensus(threads: u32, seed: u64) -> coop_core::ScenarioSpec {
+    let mut s = common::consensus(
+        300,
+        GraphSpec::RandomGeometric {
+            radius: 0.12,
+            seed: 3,
+        },
+        None,
+        60,
+    );
+    s.channel.drop_prob = 0.3;
+    s.channel.latency_rounds = 2;
+    s.rounds_per_step = 3;
+    s.seed = seed;
+    s.record.channels = Channel::ALL.to_vec();
+    s.execution.threads = threads;
+    s.execution.parallel_min_robots = 0;
+    s
+}
+
+fn noisy_transport(threads: u32, seed: u64) -> coop_core::ScenarioSpec {
+    let angles: Vec<f64> = (0..300).map(|i| 0.3 * i as f64).collect();
+    let mut s = common::berman(&angles, 0.08, 0.005, 2.0);
+    s.noise.velocity_std_m_s = 0.01;
+    s.seed = seed;
+    s.execution.threads = threads;
+    s.execution.parallel_min_robots = 0;
+    s
+}
+
+#[test]
+fn same_seed_same_bits_and_other_seed_other_bits() {
+    let a = run(noisy_consensus(1, 5), &mut Silent).unwrap();
+    let b = run(noisy_consensus(1, 5), &mut Silent).unwrap();
+    let c = run(noisy_consensus(1, 6), &mut Silent).unwrap();
+    assert_eq!(fingerprint(&a), fingerprint(&b));
+    assert_ne!(fingerprint(&a), fingerprint(&c));
+}
+
+#[test]
+fn one_thread_and_two_threads_are_bit_identical() {
+    for (one, two) in [
+        (noisy_consensus(1, 9), noisy_consensus(2, 9)),
+        (noisy_transport(1, 9), noisy_transport(2, 9)),
+    ] {
+        let a = run(one, &mut Silent).unwrap();
+        let b = run(two, &mut Silent).unwrap();
+        assert_eq!(fingerprint(&a), fingerprint(&b));
+    }
+}
