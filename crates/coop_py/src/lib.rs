@@ -1,1 +1,130 @@
+//! `coop._coop`: the thin pyo3 layer over coop_core. Scenarios come in as Python dicts,
+//! results leave as numpy arrays handed over without a copy. Nothing here computes anything
+//! that coop_core does not; see DESIGN.md ("pure Rust function first, thin wrapper second").
 
+mod errors;
+mod progress;
+mod results;
+
+use coop_core::algorithms::transport_pi::{BermanGeometry, analyze};
+use coop_core::scenario::{Plan, ScenarioSpec, from_json_str, from_toml_str, from_value};
+use errors::{core_err, guard, scenario_err};
+use pyo3::prelude::*;
+use pythonize::{Depythonizer, depythonize, pythonize};
+
+fn spec_from(obj: &Bound<'_, PyAny>) -> PyResult<ScenarioSpec> {
+    let mut de = Depythonizer::from_object(obj);
+    from_value(&mut de).map_err(|e| scenario_err(obj.py(), e))
+}
+
+/// Runs a scenario (a dict) with the GIL released. `progress(done, total)` is called about 200
+/// times; returning False, or a pending KeyboardInterrupt, cancels the run.
+#[pyfunction]
+#[pyo3(signature = (scenario, progress=None))]
+fn run<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let spec = spec_from(scenario)?;
+    let plan = Plan::build(spec).map_err(|e| core_err(py, e))?;
+    let mut prog = progress::PyProgress::new(progress);
+    let out = py.detach(|| guard(|| coop_core::sim::run_plan(&plan, &mut prog)));
+    if let Some(err) = prog.take_error() {
+        return Err(err);
+    }
+    let out = out.map_err(|e| e.into_pyerr(py))?;
+    results::to_python(py, &plan, out)
+}
+
+/// Validates a scenario dict and returns it normalised (every default filled in).
+#[pyfunction]
+fn normalize<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let spec = spec_from(scenario)?;
+    let plan = Plan::build(spec).map_err(|e| core_err(py, e))?;
+    Ok(pythonize(py, &plan.spec)?)
+}
+
+/// Parses a TOML scenario file's text into a normalised dict (not yet validated).
+#[pyfunction]
+fn parse_toml<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    let spec = from_toml_str(text).map_err(|e| scenario_err(py, e))?;
+    Ok(pythonize(py, &spec)?)
+}
+
+/// Parses a JSON scenario's text into a normalised dict (not yet validated).
+#[pyfunction]
+fn parse_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    let spec = from_json_str(text).map_err(|e| scenario_err(py, e))?;
+    Ok(pythonize(py, &spec)?)
+}
+
+/// The communication graph a scenario builds: (n, sorted edge list, connected).
+#[pyfunction]
+fn graph_of(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<(u32, Vec<(u32, u32)>, bool)> {
+    let plan = Plan::build(spec_from(scenario)?).map_err(|e| core_err(py, e))?;
+    Ok((
+        plan.graph.n(),
+        plan.graph.edges(),
+        plan.graph.is_connected(),
+    ))
+}
+
+/// Farivarnejad & Berman's closed-loop analysis (c_t, c_r, ξ, f_s, f_c, r_g, r_c, eig Q, ε by
+/// (26) and (29)) for a geometry dict with the fields of `BermanGeometry`.
+#[pyfunction]
+fn berman_analysis<'py>(
+    py: Python<'py>,
+    geometry: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let g: BermanGeometry = depythonize(geometry)?;
+    if g.robot_attach_in_body.len() != g.robot_mass_kg.len() || g.robot_attach_in_body.is_empty() {
+        return Err(scenario_err(
+            py,
+            coop_core::ScenarioError::new(
+                "robot_mass_kg",
+                "needs one mass per robot, and at least one robot",
+            ),
+        ));
+    }
+    Ok(pythonize(py, &analyze(&g))?)
+}
+
+/// Encodes a message into a wire envelope (for inspection and tests of the wire format).
+#[pyfunction]
+fn wire_encode_f64<'py>(
+    py: Python<'py>,
+    sender: u32,
+    receiver: u32,
+    round: u64,
+    seq: u64,
+    value: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+    let bytes = coop_core::net::wire::encode(sender, receiver, round, seq, &value)
+        .map_err(|e| core_err(py, e.into()))?;
+    Ok(pyo3::types::PyBytes::new(py, &bytes))
+}
+
+/// Decodes an envelope carrying one f64: (from, to, round, seq, value). Malformed bytes raise
+/// `coop.WireError`.
+#[pyfunction]
+fn wire_decode_f64(py: Python<'_>, data: &[u8]) -> PyResult<(u32, u32, u64, u64, f64)> {
+    let (env, v): (_, f64) =
+        coop_core::net::wire::decode(data).map_err(|e| core_err(py, e.into()))?;
+    Ok((env.from, env.to, env.round, env.seq, v))
+}
+
+#[pymodule]
+fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("WIRE_VERSION", coop_core::net::wire::WIRE_VERSION)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(normalize, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_json, m)?)?;
+    m.add_function(wrap_pyfunction!(graph_of, m)?)?;
+    m.add_function(wrap_pyfunction!(berman_analysis, m)?)?;
+    m.add_function(wrap_pyfunction!(wire_encode_f64, m)?)?;
+    m.add_function(wrap_pyfunction!(wire_decode_f64, m)?)?;
+    Ok(())
+}

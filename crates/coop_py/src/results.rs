@@ -1,0 +1,78 @@
+//! A run's output as a dict of numpy arrays (moved, not copied) plus JSON metadata.
+
+use coop_core::net::NetCounters;
+use coop_core::scenario::Plan;
+use coop_core::sim::RunOutput;
+use numpy::{IntoPyArray, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn arr<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(v.into_pyarray(py).reshape(shape.to_vec())?.into_any())
+}
+
+pub fn to_python<'py>(py: Python<'py>, plan: &Plan, out: RunOutput) -> PyResult<Bound<'py, PyAny>> {
+    let r = out.recording;
+    let (t, n) = (r.t_s.len(), r.n);
+    let d = PyDict::new(py);
+    let has = |c| r.channels.contains(&c);
+    use coop_core::scenario::Channel as C;
+    let (payload, robots, forces, vels, network) = (
+        has(C::Payload),
+        has(C::Robots),
+        has(C::Forces),
+        has(C::Velocities),
+        has(C::Network),
+    );
+    d.set_item("t", r.t_s.into_pyarray(py))?;
+    if payload {
+        d.set_item("payload_pose", arr(py, r.payload_pose, &[t, 3])?)?;
+        d.set_item("payload_com", arr(py, r.payload_com, &[t, 2])?)?;
+        d.set_item("payload_twist", arr(py, r.payload_twist, &[t, 3])?)?;
+    }
+    if robots {
+        d.set_item("robot_pos", arr(py, r.robot_pos, &[t, n, 2])?)?;
+    }
+    if forces {
+        d.set_item("robot_force", arr(py, r.robot_force, &[t, n, 2])?)?;
+    }
+    if vels {
+        d.set_item("robot_vel", arr(py, r.robot_vel, &[t, n, 2])?)?;
+    }
+    d.set_item("alive", r.alive.into_pyarray(py).reshape(vec![t, n])?)?;
+    let est = PyDict::new(py);
+    for e in r.estimates {
+        est.set_item(e.name, arr(py, e.data, &[t, n, e.width])?)?;
+    }
+    d.set_item("estimates", est)?;
+    if network {
+        d.set_item(
+            "network",
+            r.network.into_pyarray(py).reshape(vec![t, n, 8])?,
+        )?;
+    }
+    let totals: Vec<u64> = out
+        .net_totals
+        .iter()
+        .flat_map(NetCounters::to_array)
+        .collect();
+    d.set_item("net_totals", totals.into_pyarray(py).reshape(vec![n, 8])?)?;
+    d.set_item("net_fields", NetCounters::FIELDS.to_vec())?;
+    let state: Vec<u64> = out.state_bytes.iter().map(|&b| b as u64).collect();
+    d.set_item("state_bytes", state.into_pyarray(py))?;
+    d.set_item("warnings", out.warnings)?;
+    d.set_item("cancelled", out.cancelled)?;
+    let meta = serde_json::json!({
+        "coop_version": env!("CARGO_PKG_VERSION"),
+        "scenario": plan.spec,
+        "n": n,
+        "steps": out.steps,
+        "total_mass_kg": out.total_mass_kg,
+        "total_inertia_kg_m2": out.total_inertia_kg_m2,
+        "graph_edges": plan.graph.edges(),
+        "graph_connected": plan.graph.is_connected(),
+        "wire_version": coop_core::net::wire::WIRE_VERSION,
+    });
+    d.set_item("meta", meta.to_string())?;
+    Ok(d.into_any())
+}

@@ -1,0 +1,161 @@
+//! Drives the fuzz checks without libFuzzer, on stable: pseudo-random inputs, plus every file
+//! in `corpus/<target>/` and `artifacts/<target>/` if those exist (so a crash found by
+//! `cargo fuzz` can be replayed here). `COOP_FUZZ_SMOKE_ITERS` sets the number of random inputs
+//! per target (default 2000).
+
+use arbitrary::{Arbitrary, Unstructured};
+use coop_fuzz::router::{Case, RoundIn, SendIn, Stats};
+use std::path::Path;
+
+fn iters() -> u64 {
+    std::env::var("COOP_FUZZ_SMOKE_ITERS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000)
+}
+
+/// xorshift64*: deterministic bytes without a dependency.
+fn bytes(seed: u64, len: usize) -> Vec<u8> {
+    let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    (0..len)
+        .map(|_| {
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 56) as u8
+        })
+        .collect()
+}
+
+fn saved_inputs(target: &str) -> Vec<Vec<u8>> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut out = Vec::new();
+    for dir in ["corpus", "artifacts"] {
+        let Ok(entries) = std::fs::read_dir(root.join(dir).join(target)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            if e.path().is_file() {
+                out.push(std::fs::read(e.path()).expect("readable input"));
+            }
+        }
+    }
+    out
+}
+
+fn run_router(data: &[u8], total: &mut Stats) {
+    // As libfuzzer-sys does for a typed target: the whole input, taken to its end.
+    if let Ok(case) = coop_fuzz::router::Case::arbitrary_take_rest(Unstructured::new(data)) {
+        let s = coop_fuzz::router::run(&case);
+        total.rounds += s.rounds;
+        total.sent += s.sent;
+        total.delivered += s.delivered;
+        total.dropped += s.dropped;
+        total.refused += s.refused;
+    }
+}
+
+fn structured_case(seed: u64) -> Case {
+    let b = bytes(seed, 4096);
+    let mut at = 0;
+    let mut next = || {
+        at += 1;
+        b[at % b.len()]
+    };
+    let n = next() % 31;
+    let nn = 2 + n % 31;
+    let mut edges: Vec<(u8, u8)> = (0..nn).map(|i| (i, (i + 1) % nn)).collect();
+    for _ in 0..next() % 8 {
+        edges.push((next() % 40, next() % 40));
+    }
+    let link_failures = (0..next() % 3)
+        .map(|_| (next() % nn, next() % nn, next(), next()))
+        .collect();
+    let crashes = (0..next() % 3).map(|_| (next() % 40, next())).collect();
+    let rounds = (0..1 + next() % 40)
+        .map(|_| RoundIn {
+            gap: next(),
+            sends: (0..next() % 24)
+                .map(|_| SendIn {
+                    from: next(),
+                    // Rarely a possibly-non-neighbour, so most cases run to the end.
+                    to: if next() < 2 { 255 } else { next() % 248 },
+                    extra: u64::from(next()) << (next() % 64),
+                })
+                .collect(),
+        })
+        .collect();
+    Case {
+        n,
+        edges,
+        latency: next(),
+        drop: next(),
+        byte_budget: (next() < 64).then(|| next()),
+        link_failures,
+        crashes,
+        seed: seed ^ 0xC00F,
+        parallel: next() < 64,
+        rounds,
+    }
+}
+
+#[test]
+fn wire_decode_smoke() {
+    for s in saved_inputs("wire_decode") {
+        coop_fuzz::wire::run(&s);
+    }
+    // Valid envelopes with random tails, so decoding gets past the header.
+    let good = [
+        coop_core::net::wire::encode(3, 4, 5, 6, &1.5f64).unwrap(),
+        coop_core::net::wire::encode(
+            1,
+            2,
+            300,
+            7,
+            &coop_core::blocks::consensus::ConsensusMsg {
+                value: -2.0,
+                degree: 3,
+            },
+        )
+        .unwrap(),
+        coop_core::net::wire::encode(0, 9, 0, 0, &vec![1.0f64, f64::NAN, 3.0]).unwrap(),
+    ];
+    for g in &good {
+        coop_fuzz::wire::run(g);
+    }
+    for i in 0..iters() {
+        let b = bytes(i, (i % 64) as usize);
+        coop_fuzz::wire::run(&b);
+        let mut v = good[(i % 3) as usize].clone();
+        let cut = (i as usize * 7) % v.len();
+        v.truncate(cut.max(1));
+        v.extend(bytes(i + 1_000_000, (i % 9) as usize));
+        coop_fuzz::wire::run(&v);
+    }
+}
+
+#[test]
+fn router_smoke() {
+    let mut total = Stats::default();
+    for s in saved_inputs("router") {
+        run_router(&s, &mut total);
+    }
+    for i in 0..iters() {
+        run_router(&bytes(i, 64 + (i % 1024) as usize), &mut total);
+    }
+    // Random bytes spend most of themselves on the first collections; also build cases
+    // directly, with a ring plus chords, few faults and many rounds of traffic.
+    for i in 0..iters() / 4 {
+        let case = structured_case(i);
+        let s = coop_fuzz::router::run(&case);
+        total.rounds += s.rounds;
+        total.sent += s.sent;
+        total.delivered += s.delivered;
+        total.dropped += s.dropped;
+        total.refused += s.refused;
+    }
+    eprintln!("router smoke: {total:?}");
+    // Random bytes must reach every path, or the smoke test proves nothing.
+    assert!(total.rounds > 0 && total.sent > 0 && total.delivered > 0, "{total:?}");
+    assert!(total.dropped > 0 && total.refused > 0, "{total:?}");
+}

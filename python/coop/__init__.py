@@ -1,0 +1,29 @@
+"""coop — decentralized cooperative manipulation, with a Rust core.
+
+A team of robots carries one rigid payload in the plane; each robot sees only its own sensors
+and talks only to its one-hop neighbours. Build a :class:`Scenario`, :func:`run` it, and read
+numpy arrays off the :class:`Result`::
+
+    import coop
+    sc = coop.Scenario(
+        payload=coop.Payload.ring(mass_kg=1.0, inertia_kg_m2=0.33),
+        robots=coop.robots.on_circle(n=6, radius_m=0.574, mass_kg=0.05),
+        algorithm=coop.algorithms.TransportPI(k=0.08, v_des_m_s=0.1),
+        duration_s=200.0, dt_s=0.01, seed=1)
+    res = coop.run(sc)
+    res.payload.pose, res.robots.force, res.network.bytes_sent
+"""
+
+from . import algorithms, analysis, graph, robots
+from ._coop import __version__
+from .errors import Cancelled, CoopError, InternalError, RouteError, ScenarioError, WireError
+from .result import NetworkStats, Result, load
+from .runner import ProgressBar, run, sweep
+from .scenario import Box, Channel, Crash, Friction, LinkFailure, Noise, Payload, Record, Scenario, Wall
+
+__all__ = [
+    "Box", "Cancelled", "Channel", "CoopError", "Crash", "Friction", "InternalError", "LinkFailure",
+    "NetworkStats", "Noise", "Payload", "ProgressBar", "Record", "Result", "RouteError", "Scenario",
+    "ScenarioError", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",
+    "robots", "run", "sweep",
+]

@@ -1,0 +1,125 @@
+"""``python -m coop``: demo, run a scenario file, reproduce a paper.
+
+Errors exit non-zero with the message on stderr."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import sys
+from typing import Any
+
+from .errors import CoopError
+
+
+def _table(rows: list[dict[str, Any]], cols: list[str]) -> str:
+    def fmt(v: Any) -> str:
+        if isinstance(v, float):
+            return f"{v:.4g}" if math.isfinite(v) else str(v)
+        return str(v)
+
+    cells = [[fmt(r.get(c, "")) for c in cols] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
+    line = "  ".join(c.ljust(w) for c, w in zip(cols, widths))
+    out = [line, "  ".join("-" * w for w in widths)]
+    out += ["  ".join(v.ljust(w) for v, w in zip(row, widths)) for row in cells]
+    return "\n".join(out)
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """Berman's clustered distribution (3) with P and then PI control: one PNG, one table."""
+    from .paper import berman
+    from .plot import _mpl, plot_transport
+    from .runner import run
+
+    rows = []
+    results = []
+    for label, (k, k_i) in (("P", (berman.K, 0.0)), ("PI", (berman.PI_K, berman.PI_K_I))):
+        res = run(berman.scenario(3, k=k, k_i=k_i), progress=args.progress)
+        m = berman.measure(res)
+        results.append(res)
+        rows.append({"control": label, "k": k, "k_i": k_i, "rotation_deg": m["rotation_deg"],
+                     "max_drift_m": m["max_drift_m"], "final_drift_m": m["final_drift_m"],
+                     "decay_rate_V": m["decay_rate_V_measured"], "bytes/robot/step": 0.0})
+    plt = _mpl()
+    fig = plt.figure(figsize=(13, 14), constrained_layout=True)
+    top, bottom = fig.subfigures(2, 1)
+    plot_transport(results[0], fig=top)
+    plot_transport(results[1], fig=bottom)
+    out = pathlib.Path(args.out)
+    fig.savefig(out, dpi=110)
+    print("coop demo: Farivarnejad & Berman, distribution 3 (six robots clustered on a quarter of a ring load)")
+    print(_table(rows, list(rows[0])))
+    print(f"figure written to {out.resolve()}")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .runner import run
+    from .scenario import Scenario
+
+    sc = Scenario.from_file(args.file)
+    res = run(sc, progress=args.progress)
+    if args.out:
+        res.save(args.out)
+    if args.plot:
+        res.plot(args.plot)
+    s = res.summary()
+    if args.out:
+        s["saved_to"] = str(args.out)
+    if args.plot:
+        s["plot"] = str(args.plot)
+    print(json.dumps(s, indent=2))
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    if args.paper != "berman":
+        raise CoopError(f"unknown paper {args.paper!r} (available: berman)")
+    from .paper import berman
+
+    rep = berman.reproduce(progress=args.progress, keep_results=bool(args.figures))
+    results = rep.pop("_results", None)
+    if args.figures:
+        d = pathlib.Path(args.figures)
+        d.mkdir(parents=True, exist_ok=True)
+        for key, res in results.items():
+            name = f"berman-pi-distribution-3.png" if key == "pi" else f"berman-distribution-{key}.png"
+            res.plot(d / name)
+    if args.json:
+        print(json.dumps(rep, indent=2))
+        return 0
+    cols = ["distribution", "xi", "r_c_norm", "lambda_min_Q", "eps_eq26", "eps_eq29", "decay_rate_V_theory",
+            "decay_rate_V_measured", "rotation_deg", "max_drift_m"]
+    print(_table(rep["distributions"], cols))
+    pi = rep["pi"]
+    print(f"\nPI (k = {pi['k']}, k_I = {pi['k_i']}) on distribution 3: max drift {pi['max_drift_m']:.4g} m, "
+          f"final drift {pi['final_drift_m']:.3g} m")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m coop", description="coop: decentralized cooperative manipulation")
+    p.add_argument("--progress", action="store_true", help="draw a progress bar on stderr")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    d = sub.add_parser("demo", help="the embedded default: Berman's clustered team, P then PI; writes a PNG")
+    d.add_argument("--out", default="coop-demo.png", help="figure path (default: ./coop-demo.png)")
+    r = sub.add_parser("run", help="run a TOML/JSON scenario file; prints a JSON summary")
+    r.add_argument("file")
+    r.add_argument("--out", help="save the whole result (.npz)")
+    r.add_argument("--plot", help="save the standard figure (PNG, PDF, SVG)")
+    rp = sub.add_parser("reproduce", help="reproduce a paper's results")
+    rp.add_argument("paper", help="berman")
+    rp.add_argument("--json", action="store_true", help="print the figures as JSON")
+    rp.add_argument("--figures", help="also write each run's figure into this directory")
+    args = p.parse_args(argv)
+    try:
+        return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce}[args.cmd](args)
+    except (CoopError, OSError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,1 @@
+"""The papers' own scenarios and reproductions (see docs/reproductions/)."""

@@ -1,0 +1,124 @@
+"""A run's result: numpy arrays with documented shapes, plus the scenario and metadata.
+
+Shapes (T samples, n robots):
+
+- ``t``: (T,) seconds
+- ``payload.pose``: (T, 3) x, y of the body-frame origin (geometric centre) and angle θ
+- ``payload.com``: (T, 2) centre of mass of payload plus robots
+- ``payload.twist``: (T, 3) velocity of that centre of mass and spin ω
+- ``robots.pos``, ``robots.force``, ``robots.vel``: (T, n, 2) attachment points, commanded
+  forces, measured velocities (world frame)
+- ``robots.alive``: (T, n) bool
+- ``estimates[name]``: (T, n, width) each agent's probe
+- ``network.series``: (T, n, 8) cumulative counters; ``network.totals``: (n, 8)
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from .errors import CoopError
+
+_ARRAYS = ("t", "payload_pose", "payload_com", "payload_twist", "robot_pos", "robot_force", "robot_vel",
+           "alive", "network", "net_totals", "state_bytes")
+
+
+class _Channel(SimpleNamespace):
+    def __getattr__(self, name: str) -> Any:  # only called for missing attributes
+        raise CoopError(f"'{name}' was not recorded: add its channel to the scenario's record.channels")
+
+
+class NetworkStats:
+    """Per-robot traffic: message and wire-byte counters (postcard-encoded envelopes)."""
+
+    def __init__(self, totals: np.ndarray, fields: list[str], series: np.ndarray | None, steps: int, rounds: int) -> None:
+        self.totals = totals
+        self.fields = list(fields)
+        self._series = series
+        self.steps = steps
+        self.rounds_per_step = rounds
+        for i, f in enumerate(self.fields):
+            setattr(self, f, totals[:, i])
+
+    @property
+    def series(self) -> np.ndarray:
+        if self._series is None:
+            raise CoopError("'network' was not recorded: add it to the scenario's record.channels")
+        return self._series
+
+    def bytes_per_robot_step(self) -> np.ndarray:
+        """Wire bytes each robot sent per control step, (n,)."""
+        return self.totals[:, self.fields.index("bytes_sent")] / max(self.steps + 1, 1)
+
+
+class Result:
+    """What :func:`coop.run` returns. Arrays are the ones the native core produced (moved into
+    numpy without a copy)."""
+
+    def __init__(self, data: dict) -> None:
+        self._data = data
+        self.meta: dict = json.loads(data["meta"]) if isinstance(data["meta"], str) else data["meta"]
+        self.scenario: dict = self.meta["scenario"]
+        self.warnings: list[str] = list(data.get("warnings", []))
+        self.cancelled: bool = bool(data.get("cancelled", False))
+        self.t: np.ndarray = data["t"]
+        self.n: int = int(self.meta["n"])
+        self.estimates: dict[str, np.ndarray] = dict(data.get("estimates", {}))
+        pl = {k: data[f"payload_{k}"] for k in ("pose", "com", "twist") if f"payload_{k}" in data}
+        self.payload = _Channel(**pl)
+        rb = {k: data[f"robot_{k}"] for k in ("pos", "force", "vel") if f"robot_{k}" in data}
+        rb["alive"] = data["alive"].astype(bool) if data["alive"].dtype != bool else data["alive"]
+        self.robots = _Channel(**rb)
+        self.network = NetworkStats(data["net_totals"], list(data["net_fields"]), data.get("network"),
+                                    int(self.meta["steps"]), int(self.scenario.get("rounds_per_step", 1)))
+        self.state_bytes: np.ndarray = data["state_bytes"]
+
+    @property
+    def algorithm(self) -> str:
+        return self.scenario["algorithm"]["kind"]
+
+    def __repr__(self) -> str:
+        return f"Result(algorithm={self.algorithm!r}, n={self.n}, samples={len(self.t)}, t_end={self.t[-1]:.3g} s)"
+
+    def summary(self) -> dict:
+        """Headline figures of the run, as plain Python numbers (JSON-ready)."""
+        from . import analysis
+
+        return analysis.summary(self)
+
+    def plot(self, path: str | pathlib.Path | None = None, **kw: Any):
+        """The algorithm's standard figure (see :mod:`coop.plot`); saved to ``path`` if given."""
+        from . import plot
+
+        return plot.plot_result(self, path=path, **kw)
+
+    def save(self, path: str | pathlib.Path) -> pathlib.Path:
+        """Writes every array and the metadata to one ``.npz`` (lossless: dtypes and values
+        round-trip exactly); read it back with :func:`coop.load`."""
+        p = pathlib.Path(path)
+        arrays = {k: self._data[k] for k in _ARRAYS if k in self._data}
+        for name, a in self.estimates.items():
+            arrays[f"estimate__{name}"] = a
+        extra = {"meta": self.meta, "warnings": self.warnings, "cancelled": self.cancelled,
+                 "net_fields": list(self.network.fields), "format": "coop-result-1"}
+        arrays["__json__"] = np.frombuffer(json.dumps(extra).encode(), dtype=np.uint8)
+        with p.open("wb") as f:
+            np.savez_compressed(f, **arrays)
+        return p
+
+
+def load(path: str | pathlib.Path) -> Result:
+    """Reads a result written by :meth:`Result.save`."""
+    with np.load(pathlib.Path(path), allow_pickle=False) as z:
+        extra = json.loads(z["__json__"].tobytes().decode())
+        if extra.get("format") != "coop-result-1":
+            raise CoopError(f"{path}: not a coop result file")
+        data: dict[str, Any] = {k: z[k] for k in z.files if k in _ARRAYS}
+        data["estimates"] = {k[len("estimate__"):]: z[k] for k in z.files if k.startswith("estimate__")}
+    data.update(meta=extra["meta"], warnings=extra["warnings"], cancelled=extra["cancelled"], net_fields=extra["net_fields"])
+    return Result(data)
