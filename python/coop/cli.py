@@ -44,7 +44,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
                      "max_drift_m": m["max_drift_m"], "final_drift_m": m["final_drift_m"],
                      "decay_rate_V": m["decay_rate_V_measured"], "bytes/robot/step": 0.0})
     plt = _mpl()
-    fig = plt.figure(figsize=(13, 14), constrained_layout=True)
+    fig = plt.figure(figsize=(14, 13), constrained_layout=True)
     top, bottom = fig.subfigures(2, 1)
     plot_transport(results[0], fig=top)
     plot_transport(results[1], fig=bottom)

@@ -153,6 +153,10 @@ class Scenario:
         """Raises ScenarioError if invalid; returns the normalised dict (defaults filled in)."""
         return _coop.normalize(self._d)
 
+    def to_toml(self) -> str:
+        """The scenario as a TOML scenario file (validated, defaults filled in)."""
+        return _coop.to_toml(self._d)
+
     def to_json(self) -> str:
         return json.dumps(self.validate(), indent=2)
 

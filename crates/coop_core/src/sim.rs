@@ -167,8 +167,9 @@ fn run_loop<A: Agent>(
     let rounds = spec.rounds_per_step;
     let noise = spec.noise;
     let mut plant = PayloadPlant::new(&plan.plant);
-    let mut router: Router<A::Msg> =
-        Router::new(plan.graph.clone(), &spec.channel, spec.seed, parallel);
+    let mut router: Router<A::Msg> = Router::new(plan.graph.clone(), &spec.channel, spec.seed)
+        .parallel(parallel)
+        .wire_roundtrip(spec.execution.wire_roundtrip);
     let mut io: Vec<RobotIo> = (0..n)
         .map(|i| RobotIo {
             rng: rng_for(spec.seed, Stream::SensorNoise, i as u64),
@@ -223,7 +224,7 @@ fn run_loop<A: Agent>(
                     agent.exchange(r, inbox, out);
                 }
             })?;
-            router.deliver_and_send(g, t_s);
+            router.deliver_and_send(g, t_s)?;
         }
         // Act.
         for_each_robot(parallel, &mut agents, &mut io, |_, agent, r| {

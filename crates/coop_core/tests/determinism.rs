@@ -73,3 +73,14 @@ fn one_thread_and_two_threads_are_bit_identical() {
         assert_eq!(fingerprint(&a), fingerprint(&b));
     }
 }
+
+/// Messages that really go through their wire encoding arrive unchanged, and the counted
+/// sizes are the encoded ones.
+#[test]
+fn wire_roundtrip_changes_nothing() {
+    let plain = run(noisy_consensus(1, 4), &mut Silent).unwrap();
+    let mut s = noisy_consensus(1, 4);
+    s.execution.wire_roundtrip = true;
+    let wired = run(s, &mut Silent).unwrap();
+    assert_eq!(fingerprint(&plain), fingerprint(&wired));
+}

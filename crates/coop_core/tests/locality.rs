@@ -8,7 +8,7 @@ use coop_core::net::{ChannelModel, Router};
 #[test]
 fn sending_to_a_non_neighbour_is_an_error_that_stops_the_round() {
     let g = CommGraph::line(4).unwrap();
-    let mut router: Router<u32> = Router::new(g, &ChannelModel::default(), 1, false);
+    let mut router: Router<u32> = Router::new(g, &ChannelModel::default(), 1);
     let mut agents = vec![(); 4];
     let err = router
         .exchange(0, &mut agents, |i, _, _, out| {
@@ -20,7 +20,7 @@ fn sending_to_a_non_neighbour_is_an_error_that_stops_the_round() {
         })
         .unwrap_err();
     assert_eq!(err, RouteError::NotANeighbour { from: 0, to: 3 });
-    router.deliver_and_send(0, 0.0);
+    router.deliver_and_send(0, 0.0).unwrap();
     assert_eq!(
         router.in_flight(),
         0,
@@ -35,7 +35,7 @@ fn inbox_holds_only_neighbours_in_fifo_order_after_the_latency() {
         latency_rounds: 2,
         ..Default::default()
     };
-    let mut router: Router<u64> = Router::new(g.clone(), &model, 1, false);
+    let mut router: Router<u64> = Router::new(g.clone(), &model, 1).wire_roundtrip(true);
     let mut agents = vec![Vec::<(u32, u64)>::new(); 4];
     for round in 0..6u64 {
         router
@@ -44,7 +44,7 @@ fn inbox_holds_only_neighbours_in_fifo_order_after_the_latency() {
                 out.broadcast(&(round * 100 + u64::from(i)));
             })
             .unwrap();
-        router.deliver_and_send(round, 0.0);
+        router.deliver_and_send(round, 0.0).unwrap();
     }
     for (i, seen) in agents.iter().enumerate() {
         for (from, m) in seen {

@@ -59,6 +59,13 @@ fn parse_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     Ok(pythonize(py, &spec)?)
 }
 
+/// Writes a scenario dict as TOML text (the scenario-file format), validated first.
+#[pyfunction]
+fn to_toml(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<String> {
+    let plan = Plan::build(spec_from(scenario)?).map_err(|e| core_err(py, e))?;
+    toml::to_string(&plan.spec).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
+}
+
 /// The communication graph a scenario builds: (n, sorted edge list, connected).
 #[pyfunction]
 fn graph_of(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<(u32, Vec<(u32, u32)>, bool)> {
@@ -123,6 +130,7 @@ fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parse_toml, m)?)?;
     m.add_function(wrap_pyfunction!(parse_json, m)?)?;
     m.add_function(wrap_pyfunction!(graph_of, m)?)?;
+    m.add_function(wrap_pyfunction!(to_toml, m)?)?;
     m.add_function(wrap_pyfunction!(berman_analysis, m)?)?;
     m.add_function(wrap_pyfunction!(wire_encode_f64, m)?)?;
     m.add_function(wrap_pyfunction!(wire_decode_f64, m)?)?;

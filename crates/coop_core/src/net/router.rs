@@ -14,8 +14,8 @@
 use super::accounting::NetCounters;
 use super::channel::ChannelModel;
 use super::message::{Message, encoded_len};
-use super::wire::envelope_len;
-use crate::error::RouteError;
+use super::wire::{self, envelope_len};
+use crate::error::{RouteError, WireError};
 use crate::graph::CommGraph;
 use crate::ids::{RobotId, Stream, rng_for};
 use rand::RngExt;
@@ -40,6 +40,8 @@ struct Sender<M> {
     counters: NetCounters,
     /// Scheduled link failures on this sender's edges: (slot, t0_s, t1_s).
     down: Vec<(usize, f64, f64)>,
+    /// First wire failure in round-trip mode.
+    wire_error: Option<WireError>,
 }
 
 /// The write buffer of one robot for the current round.
@@ -158,13 +160,13 @@ pub struct Router<M> {
     drop_prob: f64,
     byte_budget: Option<u64>,
     parallel: bool,
+    wire_roundtrip: bool,
 }
 
 impl<M: Message> Router<M> {
-    /// A router over `graph` with `model`, drawing from `seed`. `parallel` steps the phases with
-    /// rayon; results are identical either way.
+    /// A serial router over `graph` with `model`, drawing from `seed`.
     #[must_use]
-    pub fn new(graph: CommGraph, model: &ChannelModel, seed: u64, parallel: bool) -> Self {
+    pub fn new(graph: CommGraph, model: &ChannelModel, seed: u64) -> Self {
         let n = graph.n();
         let mut rev_slot = Vec::with_capacity(graph.edge_count() * 2);
         for i in 0..n {
@@ -194,6 +196,7 @@ impl<M: Message> Router<M> {
                     rng: rng_for(seed, Stream::ChannelDrops, u64::from(i)),
                     counters: NetCounters::default(),
                     down,
+                    wire_error: None,
                 }
             })
             .collect();
@@ -217,8 +220,25 @@ impl<M: Message> Router<M> {
             latency_rounds: u64::from(model.latency_rounds.max(1)),
             drop_prob: model.drop_prob,
             byte_budget: model.byte_budget_per_round,
-            parallel,
+            parallel: false,
+            wire_roundtrip: false,
         }
+    }
+
+    /// Steps both phases with rayon. Results are bit-identical either way.
+    #[must_use]
+    pub fn parallel(mut self, on: bool) -> Self {
+        self.parallel = on;
+        self
+    }
+
+    /// Encodes every message into its wire envelope and decodes it back before queueing it, so
+    /// what arrives is exactly what the bytes carried, and the counted size is the real one.
+    /// Slower; for tests and for checking a new message type.
+    #[must_use]
+    pub fn wire_roundtrip(mut self, on: bool) -> Self {
+        self.wire_roundtrip = on;
+        self
     }
 
     #[must_use]
@@ -282,7 +302,9 @@ impl<M: Message> Router<M> {
     }
 
     /// Phase two of round `now` at time `t_s`: retire what was delivered, enqueue what was sent.
-    pub fn deliver_and_send(&mut self, now: u64, t_s: f64) {
+    /// Fails only in wire round-trip mode, if a message does not survive its encoding.
+    pub fn deliver_and_send(&mut self, now: u64, t_s: f64) -> Result<(), WireError> {
+        let roundtrip = self.wire_roundtrip;
         let latency = self.latency_rounds;
         let drop_prob = self.drop_prob;
         let budget = self.byte_budget;
@@ -309,12 +331,27 @@ impl<M: Message> Router<M> {
             } else {
                 Vec::new()
             };
-            for (slot, msg) in mailbox.pending.drain(..) {
+            for (slot, mut msg) in mailbox.pending.drain(..) {
                 let slot = slot as usize;
                 let to = neighbors[slot];
                 let seq = sender.seq[slot];
                 sender.seq[slot] += 1;
-                let bytes = envelope_len(i as RobotId, to, now, seq, encoded_len(&msg)) as u64;
+                let mut bytes = envelope_len(encoded_len(&msg)) as u64;
+                if roundtrip {
+                    match wire::encode(i as RobotId, to, now, seq, &msg)
+                        .and_then(|b| wire::decode::<M>(&b).map(|(_, m)| (b.len(), m)))
+                    {
+                        Ok((len, back)) => {
+                            debug_assert_eq!(len as u64, bytes, "computed and encoded sizes agree");
+                            bytes = len as u64;
+                            msg = back;
+                        }
+                        Err(e) => {
+                            sender.wire_error.get_or_insert(e);
+                            continue;
+                        }
+                    }
+                }
                 sender.counters.msgs_sent += 1;
                 sender.counters.bytes_sent += bytes;
                 // Draw for every message, so the stream does not depend on other faults.
@@ -351,6 +388,10 @@ impl<M: Message> Router<M> {
                 .zip(self.mailboxes.iter_mut())
                 .enumerate()
                 .for_each(body);
+        }
+        match self.senders.iter_mut().find_map(|s| s.wire_error.take()) {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
     }
 

@@ -1,10 +1,13 @@
 //! The wire format: a versioned envelope encoded with serde + postcard.
 //!
 //! ```text
-//! varint version | varint from | varint to | varint round | varint seq | varint len | payload[len]
+//! u8 version | u32 from | u32 to | u64 round | u64 seq | varint len | payload[len]
 //! ```
 //!
-//! The payload is the postcard encoding of the algorithm's message. Decoding untrusted bytes
+//! Integers of the header are fixed-width little-endian, so a message's wire size depends only
+//! on its payload — never on the robots' ids, the team size or the time — and bytes per robot
+//! measure the algorithm, not the numbering. The payload is the postcard encoding of the
+//! algorithm's message. Decoding untrusted bytes
 //! returns a [`WireError`] — never a panic — and never allocates from the length prefix: the
 //! payload is borrowed from the input after its length has been checked against both the input
 //! and [`MAX_PAYLOAD_BYTES`].
@@ -22,11 +25,15 @@ pub const MAX_PAYLOAD_BYTES: usize = 1 << 20;
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Envelope<'a> {
     pub version: u8,
+    #[serde(with = "postcard::fixint::le")]
     pub from: RobotId,
+    #[serde(with = "postcard::fixint::le")]
     pub to: RobotId,
     /// Global round index at which it was sent.
+    #[serde(with = "postcard::fixint::le")]
     pub round: u64,
     /// Per directed edge sequence number, from 0.
+    #[serde(with = "postcard::fixint::le")]
     pub seq: u64,
     #[serde(borrow)]
     pub payload: &'a [u8],
@@ -102,21 +109,14 @@ pub const fn varint_len(mut v: u64) -> usize {
     n
 }
 
-/// Size of the encoded envelope without building it: what the accounting counts per message.
+/// Bytes of the fixed part of the header: version, from, to, round, seq.
+pub const HEADER_BYTES: usize = 1 + 4 + 4 + 8 + 8;
+
+/// Size of the encoded envelope of a `payload`-byte message, without building it: what the
+/// accounting counts per message.
 #[must_use]
-pub const fn envelope_len(
-    from: RobotId,
-    to: RobotId,
-    round: u64,
-    seq: u64,
-    payload: usize,
-) -> usize {
-    1 + varint_len(from as u64)
-        + varint_len(to as u64)
-        + varint_len(round)
-        + varint_len(seq)
-        + varint_len(payload as u64)
-        + payload
+pub const fn envelope_len(payload: usize) -> usize {
+    HEADER_BYTES + varint_len(payload as u64) + payload
 }
 
 #[cfg(test)]
@@ -138,7 +138,7 @@ mod tests {
             let msg = Msg { x, v, tag };
             let bytes = encode(from, to, round, seq, &msg).unwrap();
             let payload_len = postcard::to_allocvec(&msg).unwrap().len();
-            prop_assert_eq!(bytes.len(), envelope_len(from, to, round, seq, payload_len));
+            prop_assert_eq!(bytes.len(), envelope_len(payload_len));
             let (env, back): (Envelope<'_>, Msg) = decode(&bytes).unwrap();
             prop_assert_eq!((env.from, env.to, env.round, env.seq), (from, to, round, seq));
             // Compare bit patterns so NaN payloads round-trip too.
@@ -166,7 +166,8 @@ mod tests {
     #[test]
     fn huge_length_prefix_is_an_error_not_an_allocation() {
         // version, from, to, round, seq, then a length prefix of u64::MAX-ish.
-        let mut bytes = vec![WIRE_VERSION, 0, 1, 0, 0];
+        let mut bytes = vec![WIRE_VERSION];
+        bytes.extend([0u8; HEADER_BYTES - 1]);
         bytes.extend([0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01]);
         assert!(matches!(
             decode_envelope(&bytes),

@@ -226,6 +226,8 @@ pub struct ExecutionSpec {
     /// Integrate the payload (false freezes it: for benchmarks of the agents alone).
     #[serde(default = "yes")]
     pub physics: bool,
+    /// Send every message through its real wire encoding and back (slower; for checking).
+    pub wire_roundtrip: bool,
 }
 
 impl Default for ExecutionSpec {
@@ -234,6 +236,7 @@ impl Default for ExecutionSpec {
             threads: 0,
             parallel_min_robots: 4096,
             physics: true,
+            wire_roundtrip: false,
         }
     }
 }
