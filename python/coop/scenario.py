@@ -83,10 +83,11 @@ def Channel(latency_rounds: int = 1, drop_prob: float = 0.0, byte_budget_per_rou
 
 
 def Friction(viscous_n_s_per_m: float = 0.0, viscous_n_m_s_per_rad: float = 0.0, coulomb_n: float = 0.0,
-             coulomb_n_m: float = 0.0, regularization: float = 1e-3) -> dict:
-    """Ground friction on the payload, at its centre of mass."""
+             coulomb_n_m: float = 0.0) -> dict:
+    """Ground friction on the payload, at its centre of mass: viscous (explicit) and Coulomb
+    (solved implicitly per step, so it sticks and slips without chattering)."""
     return {"viscous_n_s_per_m": float(viscous_n_s_per_m), "viscous_n_m_s_per_rad": float(viscous_n_m_s_per_rad),
-            "coulomb_n": float(coulomb_n), "coulomb_n_m": float(coulomb_n_m), "regularization": float(regularization)}
+            "coulomb_n": float(coulomb_n), "coulomb_n_m": float(coulomb_n_m)}
 
 
 def Wall(from_m: Sequence[float], to_m: Sequence[float], thickness_m: float = 0.05) -> dict:

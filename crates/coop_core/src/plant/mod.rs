@@ -6,6 +6,6 @@ mod friction;
 mod payload;
 mod shape;
 
-pub use friction::Friction;
+pub use friction::{Friction, StepState};
 pub use payload::{BodySnapshot, PayloadPlant, PlantConfig, RobotMount};
 pub use shape::{MassSpec, Obstacle, Shape};

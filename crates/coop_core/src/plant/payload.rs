@@ -1,7 +1,7 @@
 //! The payload world: one dynamic rigid body carrying point-mass robots, pushed by their forces.
 
 use super::convert::{perp, to_na, to_rapier};
-use super::friction::Friction;
+use super::friction::{Friction, StepState};
 use super::shape::{Obstacle, Shape};
 use nalgebra::{Rotation2, Vector2};
 use rapier2d_f64::prelude::*;
@@ -218,17 +218,31 @@ impl PayloadPlant {
             return;
         }
         let snap = self.snapshot();
+        let (mass_kg, inertia_kg_m2) = (self.total_mass_kg(), self.total_inertia_kg_m2());
+        let dt_s = self.world.integration_parameters.dt;
         let b = &mut self.world.bodies[self.body];
         // rapier keeps user forces and torques across steps; clear both (reset_forces alone
         // leaves the torque accumulating).
         b.reset_forces(true);
         b.reset_torques(true);
+        let mut f_sum = Vector2::zeros();
+        let mut tau_sum = 0.0;
         for (m, f) in self.mounts.iter().zip(forces_in_world) {
             let p = snap.point_in_world(&m.attach_in_body);
             b.add_force_at_point(to_rapier(f), to_rapier(&p), true);
+            f_sum += f;
+            tau_sum += perp(&(p - snap.com_in_world)).dot(f);
         }
         if !self.friction.is_zero() {
-            let (f, tau) = self.friction.wrench(&snap.v_com_in_world, snap.omega_rad_s);
+            let (f, tau) = self.friction.wrench(&StepState {
+                v_com_in_world: snap.v_com_in_world,
+                omega_rad_s: snap.omega_rad_s,
+                f_applied_in_world: f_sum,
+                tau_applied_n_m: tau_sum,
+                mass_kg,
+                inertia_kg_m2,
+                dt_s,
+            });
             b.add_force(to_rapier(&f), true);
             b.add_torque(tau, true);
         }

@@ -63,7 +63,22 @@ pub fn validate(s: &ScenarioSpec) -> R {
     non_negative("friction.viscous_n_m_s_per_rad", f.viscous_n_m_s_per_rad)?;
     non_negative("friction.coulomb_n", f.coulomb_n)?;
     non_negative("friction.coulomb_n_m", f.coulomb_n_m)?;
-    non_negative("friction.regularization", f.regularization)?;
+    if f.viscous_n_s_per_m > 0.0 {
+        // Explicit viscous friction is stable only while c dt / m < 2; insist on < 1 (no
+        // overshoot). The load's mass is a lower bound of the total.
+        let (m, _) = crate::plant::MassSpec {
+            mass_kg: s.payload.mass_kg,
+            inertia_kg_m2: s.payload.inertia_kg_m2,
+            density_kg_m2: s.payload.density_kg_m2,
+        }
+        .resolve(&s.payload.shape);
+        if f.viscous_n_s_per_m * s.dt_s >= m {
+            return err(
+                "friction.viscous_n_s_per_m",
+                format!("c·dt must stay below the mass ({m} kg): reduce dt_s or c"),
+            );
+        }
+    }
     for (i, o) in s.obstacles.iter().enumerate() {
         let p = format!("obstacles[{i}]");
         match o {
