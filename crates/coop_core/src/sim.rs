@@ -215,12 +215,14 @@ fn run_loop<A: Agent>(
                 f_applied_in_world: f,
             });
         });
+        for (a, r) in alive.iter_mut().zip(&io) {
+            *a = r.alive;
+        }
         // Communicate: R synchronous rounds.
         for r in 0..rounds {
             let g = k * u64::from(rounds) + u64::from(r);
-            let alive_now: Vec<bool> = io.iter().map(|x| x.alive).collect();
             router.exchange(g, &mut agents, |i, agent, inbox, out| {
-                if alive_now[i as usize] {
+                if alive[i as usize] {
                     agent.exchange(r, inbox, out);
                 }
             })?;
@@ -240,7 +242,6 @@ fn run_loop<A: Agent>(
         for (i, r) in io.iter().enumerate() {
             forces[i] = r.f_applied;
             vels[i] = r.v_meas;
-            alive[i] = r.alive;
         }
         // Record.
         if k % every == 0 || k == plan.steps {
