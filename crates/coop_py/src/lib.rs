@@ -17,6 +17,12 @@ fn spec_from(obj: &Bound<'_, PyAny>) -> PyResult<ScenarioSpec> {
     from_value(&mut de).map_err(|e| scenario_err(obj.py(), e))
 }
 
+/// Validates and resolves a scenario dict; a panic in there becomes `coop.InternalError`.
+fn plan_from(obj: &Bound<'_, PyAny>) -> PyResult<Plan> {
+    let spec = spec_from(obj)?;
+    guard(|| Plan::build(spec)).map_err(|e| e.into_pyerr(obj.py()))
+}
+
 /// Runs a scenario (a dict) with the GIL released. `progress(done, total)` is called about 200
 /// times; returning False, or a pending KeyboardInterrupt, cancels the run.
 #[pyfunction]
@@ -26,8 +32,7 @@ fn run<'py>(
     scenario: &Bound<'py, PyAny>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let spec = spec_from(scenario)?;
-    let plan = Plan::build(spec).map_err(|e| core_err(py, e))?;
+    let plan = plan_from(scenario)?;
     let mut prog = progress::PyProgress::new(progress);
     let out = py.detach(|| guard(|| coop_core::sim::run_plan(&plan, &mut prog)));
     if let Some(err) = prog.take_error() {
@@ -40,8 +45,7 @@ fn run<'py>(
 /// Validates a scenario dict and returns it normalised (every default filled in).
 #[pyfunction]
 fn normalize<'py>(py: Python<'py>, scenario: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    let spec = spec_from(scenario)?;
-    let plan = Plan::build(spec).map_err(|e| core_err(py, e))?;
+    let plan = plan_from(scenario)?;
     Ok(pythonize(py, &plan.spec)?)
 }
 
@@ -61,15 +65,18 @@ fn parse_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 
 /// Writes a scenario dict as TOML text (the scenario-file format), validated first.
 #[pyfunction]
-fn to_toml(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<String> {
-    let plan = Plan::build(spec_from(scenario)?).map_err(|e| core_err(py, e))?;
+fn to_toml(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
+    let plan = plan_from(scenario)?;
     toml::to_string(&plan.spec).map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
 }
 
+/// (n, edges, connected).
+type GraphSummary = (u32, Vec<(u32, u32)>, bool);
+
 /// The communication graph a scenario builds: (n, sorted edge list, connected).
 #[pyfunction]
-fn graph_of(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<(u32, Vec<(u32, u32)>, bool)> {
-    let plan = Plan::build(spec_from(scenario)?).map_err(|e| core_err(py, e))?;
+fn graph_of(scenario: &Bound<'_, PyAny>) -> PyResult<GraphSummary> {
+    let plan = plan_from(scenario)?;
     Ok((
         plan.graph.n(),
         plan.graph.edges(),
@@ -94,7 +101,8 @@ fn berman_analysis<'py>(
             ),
         ));
     }
-    Ok(pythonize(py, &analyze(&g))?)
+    let a = guard(|| Ok(analyze(&g))).map_err(|e| e.into_pyerr(py))?;
+    Ok(pythonize(py, &a)?)
 }
 
 /// Encodes a message into a wire envelope (for inspection and tests of the wire format).

@@ -36,7 +36,7 @@ impl Progress for PyProgress {
                 return true;
             };
             match cb.call1(py, (done, total)) {
-                Ok(r) => !r.bind(py).is(&pyo3::types::PyBool::new(py, false)),
+                Ok(r) => !r.bind(py).is(pyo3::types::PyBool::new(py, false)),
                 Err(e) => {
                     self.error = Some(e);
                     false

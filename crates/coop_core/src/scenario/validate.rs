@@ -298,7 +298,7 @@ fn validate_channel(s: &ScenarioSpec, n: u32) -> R {
         for x in [f.a, f.b] {
             if x >= n {
                 return err(
-                    format!("{p}"),
+                    p.clone(),
                     format!("robot {x} does not exist (robots are 0..{n})"),
                 );
             }
