@@ -7,6 +7,7 @@ system's centre of mass from the desired path, s_x, s_y and V (eq. 9) from a res
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -82,7 +83,22 @@ def fit_decay_rate(t: np.ndarray, v: np.ndarray, lo: float = 1e-16, hi: float = 
     return float(-slope), (float(t[m][0]), float(t[m][-1]))
 
 
-def transport_metrics(res: Any) -> dict[str, np.ndarray | float]:
+@dataclass(frozen=True)
+class TransportSeries:
+    """A transport run in the paper's variables, one value per sample."""
+
+    t: np.ndarray
+    theta: np.ndarray  #: θ_o − θ_o(0), rad
+    omega: np.ndarray  #: ω_o, rad/s
+    drift: np.ndarray  #: d, signed distance of the system's centre of mass from the desired path, m
+    s_x: np.ndarray  #: velocity error along the target direction, m/s
+    s_y: np.ndarray  #: velocity across it, m/s
+    V: np.ndarray  #: eq. (9), J
+    m_kg: float
+    i_kg_m2: float
+
+
+def transport_metrics(res: Any) -> TransportSeries:
     """Time series of a transport run in the paper's variables. The target direction is that
     of v_des; the desired path is the line through the system's initial centre of mass along it."""
     v_des = np.asarray(res.scenario["algorithm"]["v_des_m_s"], dtype=float)
@@ -99,8 +115,7 @@ def transport_metrics(res: Any) -> dict[str, np.ndarray | float]:
     m = float(res.meta["total_mass_kg"])
     inertia = float(res.meta["total_inertia_kg_m2"])
     V = 0.5 * m * (s_x**2 + s_y**2) + 0.5 * inertia * omega**2
-    return {"t": res.t, "theta": theta, "omega": omega, "drift": drift, "s_x": s_x, "s_y": s_y, "V": V,
-            "m_kg": m, "i_kg_m2": inertia}
+    return TransportSeries(t=res.t, theta=theta, omega=omega, drift=drift, s_x=s_x, s_y=s_y, V=V, m_kg=m, i_kg_m2=inertia)
 
 
 def summary(res: Any) -> dict:
@@ -118,12 +133,12 @@ def summary(res: Any) -> dict:
     }
     if res.algorithm == "transport_pi" and hasattr(res.payload, "twist") and "twist" in vars(res.payload):
         m = transport_metrics(res)
-        rate, window = fit_decay_rate(m["t"], m["V"])
+        rate, window = fit_decay_rate(m.t, m.V)
         out.update({
-            "rotation_deg": float(np.degrees(np.max(np.abs(m["theta"])))),
-            "max_drift_m": float(np.max(np.abs(m["drift"]))),
-            "final_drift_m": float(abs(m["drift"][-1])),
-            "final_speed_error_m_s": float(math.hypot(m["s_x"][-1], m["s_y"][-1])),
+            "rotation_deg": float(np.degrees(np.max(np.abs(m.theta)))),
+            "max_drift_m": float(np.max(np.abs(m.drift))),
+            "final_drift_m": float(abs(m.drift[-1])),
+            "final_speed_error_m_s": float(math.hypot(m.s_x[-1], m.s_y[-1])),
             "decay_rate_V_measured": rate,
             "decay_fit_window_s": list(window),
         })

@@ -42,7 +42,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
         results.append(res)
         rows.append({"control": label, "k": k, "k_i": k_i, "rotation_deg": m["rotation_deg"],
                      "max_drift_m": m["max_drift_m"], "final_drift_m": m["final_drift_m"],
-                     "decay_rate_V": m["decay_rate_V_measured"], "bytes/robot/step": 0.0})
+                     "decay_rate_V": m["decay_rate_V_measured"],
+                     "bytes/robot/step": float(res.network.bytes_per_robot_step().mean())})
     plt = _mpl()
     fig = plt.figure(figsize=(14, 13), constrained_layout=True)
     top, bottom = fig.subfigures(2, 1)

@@ -89,19 +89,19 @@ def plot_transport(res: Any, fig=None):
     ax.legend(loc="best")
     ax.set_title(f"{res.scenario.get('name') or 'transport'} (Figs. 3–5): n = {res.n}, k = {res.scenario['algorithm']['k']}, "
                  f"k_I = {res.scenario['algorithm'].get('k_i', 0.0)}")
-    t = m["t"]
+    t = m.t
     a1 = fig.add_subplot(gs[1, 0])
-    a1.plot(t, np.degrees(m["theta"]), label="θ_o (deg)")
+    a1.plot(t, np.degrees(m.theta), label="θ_o (deg)")
     a1.legend(loc="best", fontsize=8)
     a1.set_title("rotation (Fig. 6)")
     a2 = fig.add_subplot(gs[1, 1], sharex=a1)
-    a2.plot(t, m["omega"], label="ω_o (rad/s)")
-    a2.plot(t, m["drift"], label="drift d (m)")
+    a2.plot(t, m.omega, label="ω_o (rad/s)")
+    a2.plot(t, m.drift, label="drift d (m)")
     a2.legend(loc="best", fontsize=8)
     a2.set_title("spin and drift from the path (Fig. 6)")
     a3 = fig.add_subplot(gs[1, 2], sharex=a1)
-    a3.plot(t, m["s_x"], label="s_x (m/s)")
-    a3.plot(t, m["s_y"], label="s_y (m/s)")
+    a3.plot(t, m.s_x, label="s_x (m/s)")
+    a3.plot(t, m.s_y, label="s_y (m/s)")
     a3.legend(loc="best", fontsize=8)
     a3.set_title("velocity errors (Fig. 7)")
     for a in (a1, a2, a3):

@@ -77,12 +77,12 @@ def scenario(d: int, k: float = K, k_i: float = 0.0, duration_s: float = DURATIO
 
 def measure(res: Any) -> dict[str, Any]:
     m = analysis.transport_metrics(res)
-    rate, window = analysis.fit_decay_rate(m["t"], m["V"])
+    rate, window = analysis.fit_decay_rate(m.t, m.V)
     return {
-        "rotation_deg": float(np.degrees(np.max(np.abs(m["theta"])))),
-        "final_rotation_deg": float(np.degrees(m["theta"][-1])),
-        "max_drift_m": float(np.max(np.abs(m["drift"]))),
-        "final_drift_m": float(abs(m["drift"][-1])),
+        "rotation_deg": float(np.degrees(np.max(np.abs(m.theta)))),
+        "final_rotation_deg": float(np.degrees(m.theta[-1])),
+        "max_drift_m": float(np.max(np.abs(m.drift))),
+        "final_drift_m": float(abs(m.drift[-1])),
         "decay_rate_V_measured": rate,
         "decay_fit_window_s": list(window),
     }
@@ -104,7 +104,7 @@ def reproduce(progress: bool = False, keep_results: bool = False) -> dict[str, A
         "m_o_kg": M_O_KG, "I_o_kg_m2": I_O_KG_M2, "m_r_kg": M_R_KG, "n": N, "k": K, "v_des_m_s": V_DES_M_S,
         "duration_s": DURATION_S, "dt_s": DT_S, "ring_radius_m": RADIUS_M,
         "initial_state": "at rest at the origin, theta_o = 0, transport along +x"}}
-    results = {}
+    results: dict[Any, Any] = {}
     for d in (1, 2, 3):
         sc = scenario(d)
         a = analysis.berman(sc)
