@@ -62,6 +62,8 @@ pub struct Case {
     pub seed: u64,
     /// Also run with a parallel router and compare traces.
     pub parallel: bool,
+    /// Route through real wire bytes (`Router::wire_roundtrip`).
+    pub wire_roundtrip: bool,
     pub rounds: Vec<RoundIn>,
 }
 
@@ -293,7 +295,9 @@ fn link_down(model: &ChannelModel, a: RobotId, b: RobotId, t_s: f64) -> bool {
 fn simulate(case: &Case, s: &Setup, parallel: bool) -> Trace {
     let n = s.n as usize;
     let graph = &s.graph;
-    let mut router: Router<u64> = Router::new(graph.clone(), &s.model, case.seed, parallel);
+    let mut router: Router<u64> = Router::new(graph.clone(), &s.model, case.seed)
+        .parallel(parallel)
+        .wire_roundtrip(case.wire_roundtrip);
     let mut bots: Vec<Bot> = (0..n).map(|_| Bot::default()).collect();
     let mut msgs: Vec<MsgModel> = Vec::new();
     let mut index: HashMap<(RobotId, RobotId, u64), usize> = HashMap::new();
@@ -509,7 +513,7 @@ fn simulate(case: &Case, s: &Setup, parallel: bool) -> Trace {
             for idx in list.drain(..) {
                 let msg = &mut msgs[idx];
                 let p = msg.payload;
-                let bytes = wire::envelope_len(from, msg.to, now, msg.seq, encoded_len(&p)) as u64;
+                let bytes = wire::envelope_len(encoded_len(&p)) as u64;
                 let enc = wire::encode(from, msg.to, now, msg.seq, &p).expect("encode u64");
                 assert_eq!(enc.len() as u64, bytes, "envelope_len disagrees with encode");
                 msg.commit = Some((k, now));
@@ -532,7 +536,9 @@ fn simulate(case: &Case, s: &Setup, parallel: bool) -> Trace {
                 };
             }
         }
-        router.deliver_and_send(now, t_s);
+        router
+            .deliver_and_send(now, t_s)
+            .expect("u64 messages survive the wire");
         trace.counters.push((0..n).map(|i| router.counters(i as RobotId)).collect());
         trace.in_flight.push(router.in_flight());
         received_snap.push(received.clone());

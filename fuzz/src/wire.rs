@@ -69,7 +69,7 @@ where
         .unwrap_or_else(|e| panic!("cannot re-encode a decoded {msg:?}: {e}"));
     assert_eq!(
         bytes2.len(),
-        wire::envelope_len(env1.from, env1.to, env1.round, env1.seq, encoded_len(&msg)),
+        wire::envelope_len(encoded_len(&msg)),
         "envelope_len disagrees with encode"
     );
     let (env2, msg2) = wire::decode::<M>(&bytes2)

@@ -95,6 +95,7 @@ fn structured_case(seed: u64) -> Case {
         crashes,
         seed: seed ^ 0xC00F,
         parallel: next() < 64,
+        wire_roundtrip: next() < 64,
         rounds,
     }
 }
