@@ -44,6 +44,8 @@ pub enum GraphError {
 pub enum RouteError {
     #[error("robot {from} tried to send to robot {to}, which is not one of its neighbours")]
     NotANeighbour { from: u32, to: u32 },
+    #[error("invalid channel model: {0}")]
+    InvalidChannel(String),
 }
 
 /// Bytes that are not a valid wire envelope. Decoding never panics and never allocates from an

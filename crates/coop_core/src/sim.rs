@@ -167,7 +167,7 @@ fn run_loop<A: Agent>(
     let rounds = spec.rounds_per_step;
     let noise = spec.noise;
     let mut plant = PayloadPlant::new(&plan.plant);
-    let mut router: Router<A::Msg> = Router::new(plan.graph.clone(), &spec.channel, spec.seed)
+    let mut router: Router<A::Msg> = Router::new(plan.graph.clone(), &spec.channel, spec.seed)?
         .parallel(parallel)
         .wire_roundtrip(spec.execution.wire_roundtrip);
     let mut io: Vec<RobotIo> = (0..n)
@@ -215,16 +215,11 @@ fn run_loop<A: Agent>(
                 f_applied_in_world: f,
             });
         });
-        for (a, r) in alive.iter_mut().zip(&io) {
-            *a = r.alive;
-        }
-        // Communicate: R synchronous rounds.
+        // Communicate: R synchronous rounds (the router skips crashed robots).
         for r in 0..rounds {
             let g = k * u64::from(rounds) + u64::from(r);
-            router.exchange(g, &mut agents, |i, agent, inbox, out| {
-                if alive[i as usize] {
-                    agent.exchange(r, inbox, out);
-                }
+            router.exchange(g, t_s, &mut agents, |_, agent, inbox, out| {
+                agent.exchange(r, inbox, out)
             })?;
             router.deliver_and_send(g, t_s)?;
         }
@@ -242,6 +237,7 @@ fn run_loop<A: Agent>(
         for (i, r) in io.iter().enumerate() {
             forces[i] = r.f_applied;
             vels[i] = r.v_meas;
+            alive[i] = r.alive;
         }
         // Record.
         if k % every == 0 || k == plan.steps {

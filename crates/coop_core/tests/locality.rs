@@ -8,10 +8,11 @@ use coop_core::net::{ChannelModel, Router};
 #[test]
 fn sending_to_a_non_neighbour_is_an_error_that_stops_the_round() {
     let g = CommGraph::line(4).unwrap();
-    let mut router: Router<u32> = Router::new(g, &ChannelModel::default(), 1);
+    let mut router: Router<u32> = Router::new(g, &ChannelModel::default(), 1).unwrap();
     let mut agents = vec![(); 4];
     let err = router
-        .exchange(0, &mut agents, |i, _, _, out| {
+        .exchange(0, 0.0, &mut agents, |i, _, _, out| {
+            out.broadcast(&1); // valid sends of a void round must not go out either
             if i == 0 {
                 assert_eq!(out.neighbors(), &[1]);
                 let r = out.send(3, 7);
@@ -24,8 +25,79 @@ fn sending_to_a_non_neighbour_is_an_error_that_stops_the_round() {
     assert_eq!(
         router.in_flight(),
         0,
-        "the refused message never entered the network"
+        "nothing of the void round entered the network"
     );
+    // The error is reported once; the next round works again.
+    router
+        .exchange(1, 0.0, &mut agents, |_, _, _, out| out.broadcast(&1))
+        .unwrap();
+    router.deliver_and_send(1, 0.0).unwrap();
+    assert_eq!(router.in_flight(), 6);
+}
+
+#[test]
+fn invalid_channel_models_are_refused() {
+    let g = CommGraph::ring(3).unwrap();
+    for m in [
+        ChannelModel {
+            drop_prob: 1.5,
+            ..Default::default()
+        },
+        ChannelModel {
+            drop_prob: f64::NAN,
+            ..Default::default()
+        },
+        ChannelModel {
+            latency_rounds: 0,
+            ..Default::default()
+        },
+    ] {
+        assert!(matches!(
+            Router::<u8>::new(g.clone(), &m, 0),
+            Err(RouteError::InvalidChannel(_))
+        ));
+    }
+}
+
+/// What senders count as delivered is what receivers count as received, crashes included
+/// (the fuzzer found a crashed robot counting receptions its senders counted as drops).
+#[test]
+fn delivered_equals_received_with_crashes_and_drops() {
+    use coop_core::net::Crash;
+    let g = CommGraph::complete(6).unwrap();
+    let model = ChannelModel {
+        latency_rounds: 2,
+        drop_prob: 0.3,
+        crashes: vec![
+            Crash {
+                robot: 0,
+                t_s: 0.25,
+            },
+            Crash { robot: 3, t_s: 0.6 },
+        ],
+        ..Default::default()
+    };
+    let mut router: Router<u32> = Router::new(g, &model, 5).unwrap();
+    let mut agents = vec![(); 6];
+    for round in 0..20u64 {
+        let t_s = round as f64 * 0.1;
+        router
+            .exchange(round, t_s, &mut agents, |_, _, _, out| out.broadcast(&7))
+            .unwrap();
+        router.deliver_and_send(round, t_s).unwrap();
+        let c: Vec<_> = (0..6).map(|i| router.counters(i)).collect();
+        let delivered: u64 = c.iter().map(|c| c.msgs_delivered).sum();
+        let received: u64 = c.iter().map(|c| c.msgs_received).sum();
+        assert_eq!(delivered, received, "round {round}");
+        for (i, c) in c.iter().enumerate() {
+            let in_flight = router.in_flight_from(i as u32) as u64;
+            assert_eq!(
+                c.msgs_sent,
+                c.msgs_delivered + c.msgs_dropped + in_flight,
+                "robot {i}, round {round}"
+            );
+        }
+    }
 }
 
 #[test]
@@ -35,11 +107,13 @@ fn inbox_holds_only_neighbours_in_fifo_order_after_the_latency() {
         latency_rounds: 2,
         ..Default::default()
     };
-    let mut router: Router<u64> = Router::new(g.clone(), &model, 1).wire_roundtrip(true);
+    let mut router: Router<u64> = Router::new(g.clone(), &model, 1)
+        .unwrap()
+        .wire_roundtrip(true);
     let mut agents = vec![Vec::<(u32, u64)>::new(); 4];
     for round in 0..6u64 {
         router
-            .exchange(round, &mut agents, |i, seen, inbox, out| {
+            .exchange(round, 0.0, &mut agents, |i, seen, inbox, out| {
                 seen.extend(inbox.iter().map(|(from, m)| (from, *m)));
                 out.broadcast(&(round * 100 + u64::from(i)));
             })

@@ -164,9 +164,20 @@ pub struct Router<M> {
 }
 
 impl<M: Message> Router<M> {
-    /// A serial router over `graph` with `model`, drawing from `seed`.
-    #[must_use]
-    pub fn new(graph: CommGraph, model: &ChannelModel, seed: u64) -> Self {
+    /// A serial router over `graph` with `model`, drawing from `seed`. Refuses a model whose
+    /// drop probability is not in [0, 1] or whose latency is 0.
+    pub fn new(graph: CommGraph, model: &ChannelModel, seed: u64) -> Result<Self, RouteError> {
+        if !(0.0..=1.0).contains(&model.drop_prob) {
+            return Err(RouteError::InvalidChannel(format!(
+                "drop_prob = {} is not in [0, 1]",
+                model.drop_prob
+            )));
+        }
+        if model.latency_rounds == 0 {
+            return Err(RouteError::InvalidChannel(
+                "latency_rounds must be ≥ 1".into(),
+            ));
+        }
         let n = graph.n();
         let mut rev_slot = Vec::with_capacity(graph.edge_count() * 2);
         for i in 0..n {
@@ -211,18 +222,18 @@ impl<M: Message> Router<M> {
         let crash_time_s = (0..n)
             .map(|i| model.crash_time(i).unwrap_or(f64::INFINITY))
             .collect();
-        Self {
+        Ok(Self {
             graph,
             rev_slot,
             senders,
             mailboxes,
             crash_time_s,
-            latency_rounds: u64::from(model.latency_rounds.max(1)),
+            latency_rounds: u64::from(model.latency_rounds),
             drop_prob: model.drop_prob,
             byte_budget: model.byte_budget_per_round,
             parallel: false,
             wire_roundtrip: false,
-        }
+        })
     }
 
     /// Steps both phases with rayon. Results are bit-identical either way.
@@ -252,9 +263,19 @@ impl<M: Message> Router<M> {
         t_s < self.crash_time_s[i as usize]
     }
 
-    /// Phase one of round `now`: calls `f(i, inbox, outbox)` for every robot (the caller skips
-    /// robots it considers stopped), each with its own slice element of `agents`.
-    pub fn exchange<A, F>(&mut self, now: u64, agents: &mut [A], f: F) -> Result<(), RouteError>
+    /// Phase one of round `now` at time `t_s`: calls `f(i, inbox, outbox)` for every robot
+    /// still running, each with its own element of `agents`. A crashed robot neither reads nor
+    /// writes (nor counts anything as received).
+    ///
+    /// If any agent addressed a non-neighbour, the whole round is void: nothing written in it
+    /// is sent, and the error is returned (once).
+    pub fn exchange<A, F>(
+        &mut self,
+        now: u64,
+        t_s: f64,
+        agents: &mut [A],
+        f: F,
+    ) -> Result<(), RouteError>
     where
         A: Send,
         F: Fn(RobotId, &mut A, &Inbox<'_, M>, &mut Outbox<'_, M>) + Sync,
@@ -262,7 +283,11 @@ impl<M: Message> Router<M> {
         let graph = &self.graph;
         let senders = &self.senders[..];
         let rev_slot = &self.rev_slot[..];
+        let crash = &self.crash_time_s[..];
         let body = |(i, (agent, mailbox)): (usize, (&mut A, &mut Mailbox<M>))| {
+            if t_s >= crash[i] {
+                return;
+            }
             let me = i as RobotId;
             let inbox = Inbox {
                 me,
@@ -295,8 +320,14 @@ impl<M: Message> Router<M> {
                 .enumerate()
                 .for_each(body);
         }
-        match self.mailboxes.iter().find_map(|m| m.error.clone()) {
-            Some(e) => Err(e),
+        match self.mailboxes.iter_mut().find_map(|m| m.error.take()) {
+            Some(e) => {
+                for m in &mut self.mailboxes {
+                    m.pending.clear();
+                    m.error = None;
+                }
+                Err(e)
+            }
             None => Ok(()),
         }
     }
@@ -347,6 +378,10 @@ impl<M: Message> Router<M> {
                             msg = back;
                         }
                         Err(e) => {
+                            sender.counters.msgs_sent += 1;
+                            sender.counters.bytes_sent += bytes;
+                            sender.counters.msgs_dropped += 1;
+                            sender.counters.bytes_dropped += bytes;
                             sender.wire_error.get_or_insert(e);
                             continue;
                         }
@@ -403,6 +438,16 @@ impl<M: Message> Router<M> {
         c.msgs_received = mb.msgs_received;
         c.bytes_received = mb.bytes_received;
         c
+    }
+
+    /// Messages robot `i` has sent that are still in flight.
+    #[must_use]
+    pub fn in_flight_from(&self, i: RobotId) -> usize {
+        self.senders[i as usize]
+            .queues
+            .iter()
+            .map(VecDeque::len)
+            .sum()
     }
 
     /// Messages currently in flight (sent, not yet delivered or retired).

@@ -88,13 +88,34 @@ pub fn decode_envelope(bytes: &[u8]) -> Result<Envelope<'_>, WireError> {
             trailing: rest.len(),
         });
     }
+    // The header is fixed-width; only the length prefix could be an overlong varint.
+    if bytes.len() != envelope_len(env.payload.len()) {
+        return Err(WireError::Malformed("non-canonical length prefix".into()));
+    }
     Ok(env)
 }
 
-/// Decodes an envelope and its payload as message type `M`.
-pub fn decode<M: DeserializeOwned>(bytes: &[u8]) -> Result<(Envelope<'_>, M), WireError> {
+/// Decodes an envelope and its payload as message type `M`. The payload must be exactly the
+/// canonical encoding of the message: no trailing bytes, no overlong integers — so one message
+/// has one wire form, and its size is what the accounting counts.
+pub fn decode<M: Serialize + DeserializeOwned>(
+    bytes: &[u8],
+) -> Result<(Envelope<'_>, M), WireError> {
     let env = decode_envelope(bytes)?;
-    let msg = postcard::from_bytes(env.payload).map_err(|e| WireError::Payload(e.to_string()))?;
+    let (msg, rest): (M, &[u8]) =
+        postcard::take_from_bytes(env.payload).map_err(|e| WireError::Payload(e.to_string()))?;
+    if !rest.is_empty() {
+        return Err(WireError::Payload(format!(
+            "{} bytes after the message",
+            rest.len()
+        )));
+    }
+    let canonical = postcard::to_allocvec(&msg).map_err(|e| WireError::Payload(e.to_string()))?;
+    if canonical != env.payload {
+        return Err(WireError::Payload(
+            "not the canonical encoding of its message".into(),
+        ));
+    }
     Ok((env, msg))
 }
 
@@ -173,6 +194,32 @@ mod tests {
             decode_envelope(&bytes),
             Err(WireError::Malformed(_))
         ));
+    }
+
+    #[test]
+    fn non_canonical_payloads_are_rejected() {
+        // An f64 followed by a junk byte (found by the fuzzer).
+        let mut env = vec![WIRE_VERSION];
+        env.extend([0u8; HEADER_BYTES - 1]);
+        env.push(9);
+        env.extend(2.5f64.to_le_bytes());
+        env.push(0x45);
+        assert!(matches!(decode::<f64>(&env), Err(WireError::Payload(_))));
+        // An overlong varint for an empty Vec<f64>: [80 00] instead of [00].
+        let mut env = vec![WIRE_VERSION];
+        env.extend([0u8; HEADER_BYTES - 1]);
+        env.extend([2, 0x80, 0x00]);
+        assert!(matches!(
+            decode::<Vec<f64>>(&env),
+            Err(WireError::Payload(_))
+        ));
+        // An overlong length prefix: [82 00] for 2.
+        let good = encode(1, 2, 3, 4, &7u16).unwrap();
+        let mut bad = good[..HEADER_BYTES].to_vec();
+        bad.extend([0x80 | good[HEADER_BYTES], 0x00]);
+        bad.extend(&good[HEADER_BYTES + 1..]);
+        let r = decode_envelope(&bad);
+        assert!(matches!(r, Err(WireError::Malformed(_))), "{r:?}");
     }
 
     #[test]
