@@ -4,6 +4,8 @@
 //! unknown robots) and knows whether it is connected. Agents never see it: each is handed only
 //! its own neighbour list.
 
+mod spatial;
+
 use crate::error::GraphError;
 use crate::ids::{RobotId, Stream, rng_for};
 use nalgebra::Vector2;
@@ -109,18 +111,12 @@ impl CommGraph {
                 reason: format!("k = {k} must be in 1..{n} for {n} robots"),
             });
         }
+        let grid = spatial::Grid::new(points);
         let mut edges = BTreeSet::new();
-        let mut order: Vec<usize> = Vec::with_capacity(n);
         for i in 0..n {
-            order.clear();
-            order.extend((0..n).filter(|&j| j != i));
-            order.sort_by(|&a, &b| {
-                let da = (points[a] - points[i]).norm_squared();
-                let db = (points[b] - points[i]).norm_squared();
-                da.total_cmp(&db).then(a.cmp(&b))
-            });
-            for &j in order.iter().take(k as usize) {
-                edges.insert(((i.min(j)) as u32, (i.max(j)) as u32));
+            for j in grid.k_nearest(i, k as usize) {
+                let (i, j) = (i as u32, j);
+                edges.insert((i.min(j), i.max(j)));
             }
         }
         let edges: Vec<_> = edges.into_iter().collect();
@@ -130,15 +126,16 @@ impl CommGraph {
     /// Robots linked when their points are within `radius_m` of each other (a disk graph).
     pub fn disk(points: &[Vector2<f64>], radius_m: f64) -> Result<Self, GraphError> {
         let n = points.len();
+        let grid = spatial::Grid::new(points);
         let mut edges = Vec::new();
-        let r2 = radius_m * radius_m;
         for a in 0..n {
-            for b in a + 1..n {
-                if (points[a] - points[b]).norm_squared() <= r2 {
-                    edges.push((a as u32, b as u32));
+            grid.within(a, radius_m, |b| {
+                if b as usize > a {
+                    edges.push((a as u32, b));
                 }
-            }
+            });
         }
+        edges.sort_unstable();
         Self::from_edges(n as u32, &edges)
     }
 
