@@ -336,7 +336,7 @@ fn validate_record(s: &ScenarioSpec) -> R {
     let samples = 1 + steps / u64::from(r.every);
     let n = s.robots.len() as u64;
     let probe_width = crate::algorithms::probe_width(&s.algorithm) as u64;
-    let mut per_sample: u64 = 8; // t
+    let mut per_sample: u64 = 8 + n; // t, and the liveness of each robot
     for c in &r.channels {
         per_sample += 8 * match c {
             Channel::Payload => 8,
