@@ -197,6 +197,7 @@ fn run_loop<A: Agent>(
         for_each_robot(parallel, &mut agents, &mut io, |i, agent, r| {
             r.alive = router.alive(i as u32, t_s);
             if !r.alive {
+                r.v_meas = Vector2::repeat(f64::NAN);
                 return;
             }
             let p = snap.point_in_world(&mounts[i].attach_in_body);
@@ -275,7 +276,9 @@ fn run_loop<A: Agent>(
             break;
         }
     }
-    progress.tick(plan.steps, plan.steps);
+    if !cancelled {
+        progress.tick(plan.steps, plan.steps);
+    }
     let mut warnings = Vec::new();
     if cancelled {
         warnings
