@@ -1,17 +1,21 @@
 //! `wire_decode`: untrusted bytes into the wire decoder.
 //!
-//! Decoding must never panic. When it succeeds, re-encoding the decoded message with
-//! [`wire::encode`] and decoding that must give back the same envelope fields, the same payload
-//! bytes and a bit-identical message.
+//! Decoding must never panic, and every form it accepts must be canonical:
+//!
+//! * `decode_envelope` succeeds ⇒ the version is ours, the payload is within
+//!   `MAX_PAYLOAD_BYTES` and the input is exactly `envelope_len(payload)` bytes long (the header
+//!   is fixed-width, so this means the length prefix is the shortest varint);
+//! * `decode::<M>` succeeds ⇒ `decode_envelope` succeeds with the same header and payload, and
+//!   re-encoding the message with [`wire::encode`] gives back the input byte for byte; decoding
+//!   that again gives a bit-identical message, and `envelope_len` agrees with `encode`.
+//!
+//! Each input is also wrapped, as a payload, in a canonical envelope built here: that envelope
+//! must be accepted by `decode_envelope` as is, so the payload decoders see the raw bytes.
 
-use crate::flag;
 use coop_core::blocks::consensus::ConsensusMsg;
+use coop_core::net::wire::{self, Envelope, HEADER_BYTES, WIRE_VERSION};
 use coop_core::net::{Message, encoded_len};
-use coop_core::net::wire::{self, Envelope, WIRE_VERSION};
 use std::fmt::Debug;
-use std::sync::OnceLock;
-
-static ALLOW_NONCANONICAL: OnceLock<bool> = OnceLock::new();
 
 /// Bit-level identity of a decoded message, so NaN payloads compare equal to themselves.
 trait Bits {
@@ -42,12 +46,49 @@ fn header(e: &Envelope<'_>) -> (u8, u32, u32, u64, u64) {
     (e.version, e.from, e.to, e.round, e.seq)
 }
 
-/// Runs every check on `data`.
+/// Runs every check on `data`, then on `data` as the payload of a canonical envelope.
 pub fn run(data: &[u8]) {
+    check_all(data);
+    if data.len() <= wire::MAX_PAYLOAD_BYTES {
+        let wrapped = wrap(data);
+        let env = wire::decode_envelope(&wrapped)
+            .unwrap_or_else(|e| panic!("rejected a canonical envelope of {data:02x?}: {e}"));
+        assert_eq!(header(&env), (WIRE_VERSION, 7, 9, 300, 5));
+        assert_eq!(env.payload, data);
+        check_all(&wrapped);
+    }
+}
+
+/// A canonical envelope around raw `payload` bytes, built by hand: fixed-width little-endian
+/// header, shortest LEB128 length prefix.
+fn wrap(payload: &[u8]) -> Vec<u8> {
+    let mut out = vec![WIRE_VERSION];
+    out.extend(7u32.to_le_bytes());
+    out.extend(9u32.to_le_bytes());
+    out.extend(300u64.to_le_bytes());
+    out.extend(5u64.to_le_bytes());
+    assert_eq!(out.len(), HEADER_BYTES);
+    let mut len = payload.len() as u64;
+    while len >= 0x80 {
+        out.push((len as u8) | 0x80);
+        len >>= 7;
+    }
+    out.push(len as u8);
+    out.extend(payload);
+    assert_eq!(out.len(), wire::envelope_len(payload.len()));
+    out
+}
+
+fn check_all(data: &[u8]) {
     let env = wire::decode_envelope(data);
     if let Ok(env) = &env {
         assert_eq!(env.version, WIRE_VERSION, "accepted a foreign version");
         assert!(env.payload.len() <= wire::MAX_PAYLOAD_BYTES);
+        assert_eq!(
+            data.len(),
+            wire::envelope_len(env.payload.len()),
+            "accepted a non-canonical envelope (overlong length prefix): {data:02x?}"
+        );
     }
     check::<f64>(data, env.as_ref().ok());
     check::<ConsensusMsg>(data, env.as_ref().ok());
@@ -72,23 +113,22 @@ where
         wire::envelope_len(encoded_len(&msg)),
         "envelope_len disagrees with encode"
     );
+    assert_eq!(
+        bytes2,
+        data,
+        "accepted a non-canonical {} envelope: payload {:02x?} decodes as {:?}, whose encoding \
+         is {:02x?}",
+        std::any::type_name::<M>(),
+        env1.payload,
+        msg,
+        bytes2
+    );
     let (env2, msg2) = wire::decode::<M>(&bytes2)
         .unwrap_or_else(|e| panic!("cannot decode the re-encoding of {msg:?}: {e}"));
     assert_eq!(header(&env2), header(&env1), "envelope fields changed");
-    assert_eq!(msg2.bits(), msg.bits(), "message changed across re-encoding");
-    if !flag("COOP_FUZZ_ALLOW_NONCANONICAL", &ALLOW_NONCANONICAL) {
-        assert_eq!(
-            env2.payload,
-            env1.payload,
-            "payload bytes changed across decode/encode: accepted {} payload bytes {:02x?} as {:?}, \
-             whose encoding is {:02x?}",
-            std::any::type_name::<M>(),
-            env1.payload,
-            msg,
-            env2.payload
-        );
-    }
-    // The canonical form is a fixed point.
-    let bytes3 = wire::encode(env2.from, env2.to, env2.round, env2.seq, &msg2).unwrap();
-    assert_eq!(bytes3, bytes2, "encode is not a fixed point");
+    assert_eq!(
+        msg2.bits(),
+        msg.bits(),
+        "message changed across re-encoding"
+    );
 }

@@ -46,13 +46,18 @@ fn saved_inputs(target: &str) -> Vec<Vec<u8>> {
 fn run_router(data: &[u8], total: &mut Stats) {
     // As libfuzzer-sys does for a typed target: the whole input, taken to its end.
     if let Ok(case) = coop_fuzz::router::Case::arbitrary_take_rest(Unstructured::new(data)) {
-        let s = coop_fuzz::router::run(&case);
-        total.rounds += s.rounds;
-        total.sent += s.sent;
-        total.delivered += s.delivered;
-        total.dropped += s.dropped;
-        total.refused += s.refused;
+        add(total, coop_fuzz::router::run(&case));
     }
+}
+
+fn add(total: &mut Stats, s: Stats) {
+    total.rounds += s.rounds;
+    total.sent += s.sent;
+    total.delivered += s.delivered;
+    total.dropped += s.dropped;
+    total.void_rounds += s.void_rounds;
+    total.wire_failures += s.wire_failures;
+    total.invalid_channels += s.invalid_channels;
 }
 
 fn structured_case(seed: u64) -> Case {
@@ -78,9 +83,11 @@ fn structured_case(seed: u64) -> Case {
             sends: (0..next() % 24)
                 .map(|_| SendIn {
                     from: next(),
-                    // Rarely a possibly-non-neighbour, so most cases run to the end.
+                    // Rarely a possibly-non-neighbour, so most rounds are not void.
                     to: if next() < 2 { 255 } else { next() % 248 },
                     extra: u64::from(next()) << (next() % 64),
+                    // Now and then a payload that fails to serialize.
+                    poison: if next() < 8 { 255 } else { 0 },
                 })
                 .collect(),
         })
@@ -90,7 +97,7 @@ fn structured_case(seed: u64) -> Case {
         edges,
         latency: next(),
         drop: next(),
-        byte_budget: (next() < 64).then(|| next()),
+        byte_budget: (next() < 64).then(&mut next),
         link_failures,
         crashes,
         seed: seed ^ 0xC00F,
@@ -98,6 +105,39 @@ fn structured_case(seed: u64) -> Case {
         wire_roundtrip: next() < 64,
         rounds,
     }
+}
+
+/// `good` (a canonical envelope with a one-byte length prefix) made non-canonical: an overlong
+/// length prefix, a trailing byte in the payload, and each single-byte varint of the payload
+/// written in two bytes.
+fn non_canonical(good: &[u8]) -> Vec<Vec<u8>> {
+    use coop_core::net::wire::HEADER_BYTES;
+    let len = good[HEADER_BYTES];
+    assert!(len < 0x80);
+    let payload = &good[HEADER_BYTES + 1..];
+    let envelope = |p: &[u8], overlong: bool| {
+        let mut v = good[..HEADER_BYTES].to_vec();
+        if overlong {
+            v.extend([p.len() as u8 | 0x80, 0]);
+        } else {
+            v.push(p.len() as u8);
+        }
+        v.extend(p);
+        v
+    };
+    let mut out = vec![envelope(payload, true)];
+    let mut trailing = payload.to_vec();
+    trailing.push(0x45);
+    out.push(envelope(&trailing, false));
+    for at in 0..payload.len() {
+        if payload[at] < 0x80 {
+            let mut p = payload[..at].to_vec();
+            p.extend([payload[at] | 0x80, 0]);
+            p.extend(&payload[at + 1..]);
+            out.push(envelope(&p, false));
+        }
+    }
+    out
 }
 
 #[test]
@@ -124,6 +164,12 @@ fn wire_decode_smoke() {
     for g in &good {
         coop_fuzz::wire::run(g);
     }
+    // Non-canonical forms of valid envelopes, which the decoder must refuse.
+    for g in &good {
+        for bad in non_canonical(g) {
+            coop_fuzz::wire::run(&bad);
+        }
+    }
     for i in 0..iters() {
         let b = bytes(i, (i % 64) as usize);
         coop_fuzz::wire::run(&b);
@@ -148,15 +194,19 @@ fn router_smoke() {
     // directly, with a ring plus chords, few faults and many rounds of traffic.
     for i in 0..iters() / 4 {
         let case = structured_case(i);
-        let s = coop_fuzz::router::run(&case);
-        total.rounds += s.rounds;
-        total.sent += s.sent;
-        total.delivered += s.delivered;
-        total.dropped += s.dropped;
-        total.refused += s.refused;
+        add(&mut total, coop_fuzz::router::run(&case));
     }
     eprintln!("router smoke: {total:?}");
     // Random bytes must reach every path, or the smoke test proves nothing.
-    assert!(total.rounds > 0 && total.sent > 0 && total.delivered > 0, "{total:?}");
-    assert!(total.dropped > 0 && total.refused > 0, "{total:?}");
+    assert!(
+        total.rounds > 0 && total.sent > 0 && total.delivered > 0,
+        "{total:?}"
+    );
+    assert!(
+        total.dropped > 0
+            && total.void_rounds > 0
+            && total.wire_failures > 0
+            && total.invalid_channels > 0,
+        "{total:?}"
+    );
 }

@@ -136,3 +136,44 @@ fn inbox_holds_only_neighbours_in_fifo_order_after_the_latency() {
         }
     }
 }
+
+/// A message that refuses to serialize, to exercise wire round-trip failures.
+#[derive(Debug, Clone, serde::Deserialize)]
+struct Unsendable;
+
+impl serde::Serialize for Unsendable {
+    fn serialize<S: serde::Serializer>(&self, _: S) -> Result<S::Ok, S::Error> {
+        Err(serde::ser::Error::custom("refuses to serialize"))
+    }
+}
+
+/// Found by the router fuzzer: when several senders fail in one round, every failure is
+/// reported with that round and none comes back in a later, clean round; each failed message
+/// is counted as sent and dropped.
+#[test]
+fn wire_failures_are_reported_once_and_accounted() {
+    let g = CommGraph::ring(4).unwrap();
+    let mut router: Router<Unsendable> = Router::new(g, &ChannelModel::default(), 1)
+        .unwrap()
+        .wire_roundtrip(true);
+    let mut agents = vec![(); 4];
+    router
+        .exchange(0, 0.0, &mut agents, |i, _, _, out| {
+            if i == 0 || i == 2 {
+                out.broadcast(&Unsendable);
+            }
+        })
+        .unwrap();
+    assert!(router.deliver_and_send(0, 0.0).is_err());
+    router
+        .exchange(1, 0.0, &mut agents, |_, _, _, _| {})
+        .unwrap();
+    assert!(
+        router.deliver_and_send(1, 0.0).is_ok(),
+        "no stale error in a clean round"
+    );
+    for i in [0, 2] {
+        let c = router.counters(i);
+        assert_eq!((c.msgs_sent, c.msgs_dropped), (2, 2));
+    }
+}

@@ -424,10 +424,14 @@ impl<M: Message> Router<M> {
                 .enumerate()
                 .for_each(body);
         }
-        match self.senders.iter_mut().find_map(|s| s.wire_error.take()) {
-            Some(e) => Err(e),
-            None => Ok(()),
+        // Take every sender's error, so none is reported again in a later round.
+        let mut first = None;
+        for s in &mut self.senders {
+            if let Some(e) = s.wire_error.take() {
+                first.get_or_insert(e);
+            }
         }
+        first.map_or(Ok(()), Err)
     }
 
     /// Counters of robot `i` so far.
