@@ -19,10 +19,11 @@ def test_stubtest_native_module():
     assert r.returncode == 0, r.stdout + r.stderr
 
 
-def test_package_type_checks():
+def test_package_type_checks(tmp_path):
     """The package claims to be typed (py.typed): mypy must agree with its annotations."""
     pytest.importorskip("mypy")
-    pkg = pathlib.Path(coop.__file__).parent
-    r = subprocess.run([sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental", str(pkg)],
-                       capture_output=True, text=True)
+    # Package mode checks the installed coop as a user's mypy would see it (a path inside
+    # site-packages would make mypy treat site-packages itself as a source root).
+    r = subprocess.run([sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental", "-p", "coop"],
+                       capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
