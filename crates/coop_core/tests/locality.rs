@@ -177,3 +177,43 @@ fn wire_failures_are_reported_once_and_accounted() {
         assert_eq!((c.msgs_sent, c.msgs_dropped), (2, 2));
     }
 }
+
+/// The byte budget caps what one directed edge carries per round; a scheduled link failure
+/// drops everything on that edge, both ways, for exactly its window.
+#[test]
+fn byte_budget_and_link_failure() {
+    use coop_core::net::LinkFailure;
+    use coop_core::net::wire::envelope_len;
+    let per_msg = envelope_len(10) as u64; // u64::MAX is a 10-byte varint
+    let model = ChannelModel {
+        byte_budget_per_round: Some(2 * per_msg),
+        link_failures: vec![LinkFailure {
+            a: 0,
+            b: 1,
+            t0_s: 1.0,
+            t1_s: 1.95,
+        }],
+        ..Default::default()
+    };
+    let mut router: Router<u64> = Router::new(CommGraph::line(3).unwrap(), &model, 1).unwrap();
+    let mut agents = vec![(); 3];
+    for round in 0..30u64 {
+        let t_s = round as f64 * 0.1;
+        router
+            .exchange(round, t_s, &mut agents, |i, _, _, out| {
+                if i == 1 {
+                    for _ in 0..3 {
+                        out.send(2, u64::MAX).unwrap(); // three 10-byte payloads: over budget
+                    }
+                    out.send(0, 1).unwrap();
+                }
+            })
+            .unwrap();
+        router.deliver_and_send(round, t_s).unwrap();
+    }
+    let c = router.counters(1);
+    // To robot 2: 3 per round, the third over budget → 30 dropped of 90. To robot 0: rounds
+    // with t in [1.0, 1.95] (10 of them) are lost to the failed link.
+    assert_eq!(c.msgs_sent, 120);
+    assert_eq!(c.msgs_dropped, 30 + 10);
+}

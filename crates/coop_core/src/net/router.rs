@@ -42,6 +42,8 @@ struct Sender<M> {
     down: Vec<(usize, f64, f64)>,
     /// First wire failure in round-trip mode.
     wire_error: Option<WireError>,
+    /// Bytes put on each edge this round (kept only with a byte budget).
+    budget_used: Vec<u64>,
 }
 
 /// The write buffer of one robot for the current round.
@@ -208,6 +210,11 @@ impl<M: Message> Router<M> {
                     counters: NetCounters::default(),
                     down,
                     wire_error: None,
+                    budget_used: if model.byte_budget_per_round.is_some() {
+                        vec![0; deg]
+                    } else {
+                        Vec::new()
+                    },
                 }
             })
             .collect();
@@ -356,12 +363,7 @@ impl<M: Message> Router<M> {
                     }
                 }
             }
-            // Bytes put on each edge this round, for the budget.
-            let mut used = if budget.is_some() {
-                vec![0u64; neighbors.len()]
-            } else {
-                Vec::new()
-            };
+            sender.budget_used.fill(0);
             for (slot, mut msg) in mailbox.pending.drain(..) {
                 let slot = slot as usize;
                 let to = neighbors[slot];
@@ -396,8 +398,8 @@ impl<M: Message> Router<M> {
                     .iter()
                     .any(|&(s, t0, t1)| s == slot && t0 <= t_s && t_s <= t1);
                 let over_budget = budget.is_some_and(|b| {
-                    used[slot] += bytes;
-                    used[slot] > b
+                    sender.budget_used[slot] += bytes;
+                    sender.budget_used[slot] > b
                 });
                 if lost || link_down || over_budget || t_s >= crash[to as usize] {
                     sender.counters.msgs_dropped += 1;
