@@ -2,3 +2,7 @@
 //! against the property its paper proves.
 
 pub mod consensus;
+pub mod dynamic_consensus;
+pub mod filtered_lls;
+pub mod lowpass;
+pub mod pi_consensus;
