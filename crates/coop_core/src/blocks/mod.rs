@@ -1,6 +1,7 @@
 //! Estimator building blocks shared by the algorithms. Each is pure and small, and tested
 //! against the property its paper proves.
 
+pub mod centroid;
 pub mod consensus;
 pub mod dynamic_consensus;
 pub mod filtered_lls;
