@@ -7,3 +7,4 @@ pub mod dynamic_consensus;
 pub mod filtered_lls;
 pub mod lowpass;
 pub mod pi_consensus;
+pub mod zc_observer;
