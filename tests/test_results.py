@@ -37,8 +37,8 @@ def test_unrecorded_channel_says_so(small):
     r = coop.run(d)
     try:
         r.robots.force
-    except coop.CoopError as e:
-        assert "record.channels" in str(e)
+    except coop.NotRecorded as e:
+        assert isinstance(e, coop.CoopError) and "record.channels" in str(e)
     else:
         raise AssertionError("expected CoopError")
 
@@ -86,3 +86,11 @@ def test_plot_writes_a_figure(small, tmp_path):
     r = coop.run(small)
     r.plot(tmp_path / "f.png")
     assert (tmp_path / "f.png").stat().st_size > 10_000
+
+
+def test_results_pickle_for_process_pools(small):
+    import pickle
+
+    r = coop.run(small)
+    q = pickle.loads(pickle.dumps(r))
+    assert np.array_equal(q.payload.pose, r.payload.pose) and q.meta == r.meta

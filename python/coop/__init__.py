@@ -16,14 +16,14 @@ numpy arrays off the :class:`Result`::
 
 from . import algorithms, analysis, graph, robots
 from ._coop import __version__
-from .errors import Cancelled, CoopError, InternalError, RouteError, ScenarioError, WireError
+from .errors import CoopError, InternalError, NotRecorded, RouteError, ScenarioError, WireError
 from .result import NetworkStats, Result, load
 from .runner import ProgressBar, run, sweep
 from .scenario import Box, Channel, Crash, Friction, LinkFailure, Noise, Payload, Record, Scenario, Wall
 
 __all__ = [
-    "Box", "Cancelled", "Channel", "CoopError", "Crash", "Friction", "InternalError", "LinkFailure",
-    "NetworkStats", "Noise", "Payload", "ProgressBar", "Record", "Result", "RouteError", "Scenario",
+    "Box", "Channel", "CoopError", "Crash", "Friction", "InternalError", "LinkFailure",
+    "NetworkStats", "Noise", "NotRecorded", "Payload", "ProgressBar", "Record", "Result", "RouteError", "Scenario",
     "ScenarioError", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",
     "robots", "run", "sweep",
 ]

@@ -35,5 +35,5 @@ class InternalError(CoopError, RuntimeError):
     """A bug in coop's Rust core, caught at the boundary. Please report it."""
 
 
-class Cancelled(CoopError):
-    """A run stopped early by its progress callback."""
+class NotRecorded(CoopError, AttributeError):
+    """A result channel the scenario did not ask to record (see ``record.channels``)."""

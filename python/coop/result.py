@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import CoopError
+from .errors import CoopError, NotRecorded
 
 _ARRAYS = ("t", "payload_pose", "payload_com", "payload_twist", "robot_pos", "robot_force", "robot_vel",
            "alive", "network", "net_totals", "state_bytes")
@@ -30,7 +30,9 @@ _ARRAYS = ("t", "payload_pose", "payload_com", "payload_twist", "robot_pos", "ro
 
 class _Channel(SimpleNamespace):
     def __getattr__(self, name: str) -> Any:  # only called for missing attributes
-        raise CoopError(f"'{name}' was not recorded: add its channel to the scenario's record.channels")
+        if name.startswith("__"):
+            raise AttributeError(name)  # protocol look-ups (pickle, copy) must see a plain miss
+        raise NotRecorded(f"'{name}' was not recorded: add its channel to the scenario's record.channels")
 
 
 class NetworkStats:
@@ -48,7 +50,7 @@ class NetworkStats:
     @property
     def series(self) -> np.ndarray:
         if self._series is None:
-            raise CoopError("'network' was not recorded: add it to the scenario's record.channels")
+            raise NotRecorded("'network' was not recorded: add it to the scenario's record.channels")
         return self._series
 
     def bytes_per_robot_step(self) -> np.ndarray:
