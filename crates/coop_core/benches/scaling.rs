@@ -109,11 +109,11 @@ fn spec(algo: Algo, n: u64, steps: u64, physics: bool, threads: u32) -> Scenario
         Algo::Consensus => (AlgorithmSpec::Consensus { values: None }, 1),
         // transport_pi sends nothing: no communication rounds.
         Algo::TransportPi => (
-            AlgorithmSpec::TransportPi {
+            AlgorithmSpec::TransportPi(coop_core::algorithms::transport_pi::TransportPiGains {
                 k: 0.08,
                 k_i: 0.01,
                 v_des_m_s: [0.1, 0.0],
-            },
+            }),
             0,
         ),
     };

@@ -70,10 +70,9 @@ pub fn agent_context(plan: &Plan, i: u32) -> AgentContext {
 pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, CoreError> {
     let n = plan.n() as u32;
     match &plan.spec.algorithm {
-        a @ AlgorithmSpec::TransportPi { .. } => {
-            let gains = a.transport_pi_gains().expect("transport_pi spec has gains");
+        AlgorithmSpec::TransportPi(gains) => {
             let agents = (0..n)
-                .map(|i| TransportPiAgent::new(&agent_context(plan, i), gains))
+                .map(|i| TransportPiAgent::new(&agent_context(plan, i), *gains))
                 .collect();
             run_agents(plan, agents, progress)
         }

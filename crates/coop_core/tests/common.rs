@@ -28,11 +28,13 @@ pub fn berman(angles_deg: &[f64], k: f64, k_i: f64, duration_s: f64) -> Scenario
             })
             .collect(),
         graph: GraphSpec::Ring,
-        algorithm: AlgorithmSpec::TransportPi {
-            k,
-            k_i,
-            v_des_m_s: [0.1, 0.0],
-        },
+        algorithm: AlgorithmSpec::TransportPi(
+            coop_core::algorithms::transport_pi::TransportPiGains {
+                k,
+                k_i,
+                v_des_m_s: [0.1, 0.0],
+            },
+        ),
         noise: NoiseSpec::default(),
         channel: Default::default(),
         rounds_per_step: 0,

@@ -54,11 +54,13 @@ fn each_bad_field_is_named() {
     };
     assert_eq!(field_of(s), "graph.edges[1]");
     let mut s = base();
-    s.algorithm = coop_core::scenario::AlgorithmSpec::TransportPi {
-        k: f64::NAN,
-        k_i: 0.0,
-        v_des_m_s: [0.1, 0.0],
-    };
+    s.algorithm = coop_core::scenario::AlgorithmSpec::TransportPi(
+        coop_core::algorithms::transport_pi::TransportPiGains {
+            k: f64::NAN,
+            k_i: 0.0,
+            v_des_m_s: [0.1, 0.0],
+        },
+    );
     assert_eq!(field_of(s), "algorithm.k");
 }
 

@@ -10,7 +10,7 @@ use crate::scenario::AlgorithmSpec;
 #[must_use]
 pub fn probe_width(spec: &AlgorithmSpec) -> usize {
     match spec {
-        AlgorithmSpec::TransportPi { .. } => width_of::<transport_pi::TransportPiAgent>(),
+        AlgorithmSpec::TransportPi(_) => width_of::<transport_pi::TransportPiAgent>(),
         AlgorithmSpec::Consensus { .. } => width_of::<consensus::ConsensusAgent>(),
     }
 }

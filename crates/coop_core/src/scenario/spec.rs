@@ -106,12 +106,7 @@ pub enum GraphSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum AlgorithmSpec {
     /// Farivarnejad & Berman, eqs. (3) and (39).
-    TransportPi {
-        k: f64,
-        #[serde(default)]
-        k_i: f64,
-        v_des_m_s: [f64; 2],
-    },
+    TransportPi(TransportPiGains),
     /// Metropolis average consensus of one value per robot. `values` gives each robot's
     /// initial value; without it each robot draws its own uniformly in [0, 1) from its seed.
     Consensus {
@@ -124,18 +119,8 @@ impl AlgorithmSpec {
     #[must_use]
     pub fn kind(&self) -> &'static str {
         match self {
-            AlgorithmSpec::TransportPi { .. } => "transport_pi",
+            AlgorithmSpec::TransportPi(_) => "transport_pi",
             AlgorithmSpec::Consensus { .. } => "consensus",
-        }
-    }
-
-    #[must_use]
-    pub fn transport_pi_gains(&self) -> Option<TransportPiGains> {
-        match *self {
-            AlgorithmSpec::TransportPi { k, k_i, v_des_m_s } => {
-                Some(TransportPiGains { k, k_i, v_des_m_s })
-            }
-            AlgorithmSpec::Consensus { .. } => None,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! naming the field and the reason.
 
 use super::spec::*;
+use crate::algorithms::transport_pi::TransportPiGains;
 use crate::error::ScenarioError;
 use crate::plant::{Obstacle, Shape};
 
@@ -252,7 +253,7 @@ fn validate_graph(g: &GraphSpec, n: u32) -> R {
 
 fn validate_algorithm(a: &AlgorithmSpec, n: u32) -> R {
     match a {
-        AlgorithmSpec::TransportPi { k, k_i, v_des_m_s } => {
+        AlgorithmSpec::TransportPi(TransportPiGains { k, k_i, v_des_m_s }) => {
             positive("algorithm.k", *k)?;
             non_negative("algorithm.k_i", *k_i)?;
             finite_all("algorithm.v_des_m_s", v_des_m_s)
