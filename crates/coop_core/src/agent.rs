@@ -16,6 +16,29 @@ pub struct Local {
     pub v_contact_in_world: Vector2<f64>,
     /// The force this robot applied during the previous step.
     pub f_applied_in_world: Vector2<f64>,
+    /// The true values, for baseline agents only (`Agent::ORACLE`); `None` for every other agent.
+    pub oracle: Option<Oracle>,
+}
+
+/// What a baseline that assumes perfect knowledge is given (the slides' partially decentralized
+/// law): the true parameters and state of the load, as seen by one robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oracle {
+    /// Mass and inertia (about the centre of mass) of everything the robots move.
+    pub mass_kg: f64,
+    pub inertia_kg_m2: f64,
+    /// Robots alive.
+    pub n: usize,
+    /// Σ‖z_k‖² over the robots alive (m²).
+    pub sum_z2_m2: f64,
+    pub v_com_in_world: Vector2<f64>,
+    pub omega_rad_s: f64,
+    /// z_i = p_Ci − p_G, p_G the centroid of the contact points.
+    pub z_i_in_world: Vector2<f64>,
+    /// z_C = p_G − p_C, p_C the centre of mass.
+    pub z_c_in_world: Vector2<f64>,
+    /// Mean contact-point velocity (the velocity of p_G's material point).
+    pub v_mean_in_world: Vector2<f64>,
 }
 
 /// What an agent asks its actuator for.
@@ -52,6 +75,10 @@ pub trait Agent: Send {
     /// The estimates this agent reports, in the order `probe` writes them.
     const PROBES: &'static [ProbeSpec];
 
+    /// Whether the runtime hands this agent the truth ([`Local::oracle`]). Only baselines that
+    /// are defined by perfect knowledge say yes; a decentralized agent never does.
+    const ORACLE: bool = false;
+
     fn sense(&mut self, local: &Local);
 
     fn exchange(
@@ -65,6 +92,10 @@ pub trait Agent: Send {
 
     /// Writes the probes (total width = sum of `PROBES` widths) into `out`.
     fn probe(&self, out: &mut [f64]);
+
+    /// Things the user must know about this agent's result (an estimate that never became
+    /// valid, an observability condition that failed), appended once at the end of the run.
+    fn report(&self, _out: &mut Vec<String>) {}
 
     /// Bytes of state this agent holds, heap included: the measure of per-robot memory.
     fn state_bytes(&self) -> usize {

@@ -4,8 +4,9 @@
 //! [`ExecutionSpec`]); every per-robot random draw comes from that robot's own stream and every
 //! sum over robots is taken serially in id order, so serial and parallel runs are bit-identical.
 
-use crate::agent::{Agent, AgentContext, Command, Local, probe_width};
+use crate::agent::{Agent, AgentContext, Command, Local, Oracle, probe_width};
 use crate::algorithms::consensus::ConsensusAgent;
+use crate::algorithms::franchi::{FranchiAgent, FranchiIdealAgent, FranchiMode, FranchiSpec};
 use crate::algorithms::transport_pi::TransportPiAgent;
 use crate::error::CoreError;
 use crate::ids::{Stream, rng_for};
@@ -76,6 +77,24 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
                 .collect();
             run_agents(plan, agents, progress)
         }
+        AlgorithmSpec::Franchi(f) => {
+            let mut out = match f.mode {
+                FranchiMode::Estimated => {
+                    let agents = (0..n)
+                        .map(|i| FranchiAgent::new(&agent_context(plan, i), f))
+                        .collect();
+                    run_agents(plan, agents, progress)
+                }
+                FranchiMode::Ideal => {
+                    let agents = (0..n)
+                        .map(|i| FranchiIdealAgent::new(&agent_context(plan, i), f))
+                        .collect();
+                    run_agents(plan, agents, progress)
+                }
+            }?;
+            out.warnings.extend(franchi_scenario_warnings(plan, f));
+            Ok(out)
+        }
         AlgorithmSpec::Consensus { values } => {
             let agents = (0..n)
                 .map(|i| {
@@ -98,6 +117,30 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
             Ok(out)
         }
     }
+}
+
+/// What the scenario (not the robots) can tell about a `franchi` run before looking at it.
+fn franchi_scenario_warnings(plan: &Plan, f: &FranchiSpec) -> Vec<String> {
+    let mut w = Vec::new();
+    let id = f.phases.identification_s();
+    if plan.spec.duration_s <= id {
+        w.push(format!(
+            "the run ends (duration_s = {}) before identification does ({id} s): there is no tracking phase",
+            plan.spec.duration_s
+        ));
+    }
+    let w0 = plan.spec.initial.twist[2];
+    if w0 * f.excitation.spin_sign < 0.0 {
+        w.push(format!(
+            "the load starts spinning at ω = {w0} rad/s against excitation.spin_sign = {}: velocity data \
+             cannot tell this from the load turned by π, so every z estimate is mirrored (z → −z, ω → −ω)",
+            f.excitation.spin_sign
+        ));
+    }
+    if !plan.graph.is_connected() {
+        w.push("the communication graph is not connected: n, Σ‖z_i‖² and z_i are estimated per component, and are wrong".into());
+    }
+    w
 }
 
 /// Each robot's private I/O: its sensor noise stream and what it applied last step.
@@ -193,6 +236,15 @@ fn run_loop<A: Agent>(
         let snap = plant.snapshot();
         // Sense: each robot reads its own contact point, with noise from its own stream.
         let mounts = plant.mounts();
+        let truth = if A::ORACLE {
+            for (i, m) in mounts.iter().enumerate() {
+                points[i] = snap.point_in_world(&m.attach_in_body);
+                alive[i] = router.alive(i as u32, t_s);
+            }
+            Some(Truth::new(&plant, &snap, &points, &alive))
+        } else {
+            None
+        };
         for_each_robot(parallel, &mut agents, &mut io, |i, agent, r| {
             r.alive = router.alive(i as u32, t_s);
             if !r.alive {
@@ -213,6 +265,7 @@ fn run_loop<A: Agent>(
                 t_s,
                 v_contact_in_world: v,
                 f_applied_in_world: f,
+                oracle: truth.as_ref().map(|t| t.for_robot(&points[i])),
             });
         });
         // Communicate: R synchronous rounds (the router skips crashed robots).
@@ -278,7 +331,7 @@ fn run_loop<A: Agent>(
     if !cancelled {
         progress.tick(plan.steps, plan.steps);
     }
-    let mut warnings = Vec::new();
+    let mut warnings = collect_reports(&agents);
     if cancelled {
         warnings
             .push("the run was cancelled before its end: the recording stops early".to_string());
@@ -293,6 +346,100 @@ fn run_loop<A: Agent>(
         total_inertia_kg_m2: plant.total_inertia_kg_m2(),
         cancelled,
     })
+}
+
+/// The agents' reports, each distinct message once with the robots that gave it.
+fn collect_reports<A: Agent>(agents: &[A]) -> Vec<String> {
+    let mut by_msg: Vec<(String, Vec<usize>)> = Vec::new();
+    let mut buf = Vec::new();
+    for (i, a) in agents.iter().enumerate() {
+        buf.clear();
+        a.report(&mut buf);
+        for m in buf.drain(..) {
+            match by_msg.iter_mut().find(|(k, _)| *k == m) {
+                Some((_, ids)) => ids.push(i),
+                None => by_msg.push((m, vec![i])),
+            }
+        }
+    }
+    by_msg
+        .into_iter()
+        .map(|(m, ids)| {
+            let who = if ids.len() == agents.len() {
+                "every robot".to_string()
+            } else if ids.len() <= 8 {
+                let list: Vec<String> = ids.iter().map(ToString::to_string).collect();
+                format!(
+                    "robot{} {}",
+                    if ids.len() > 1 { "s" } else { "" },
+                    list.join(", ")
+                )
+            } else {
+                format!(
+                    "{} of {} robots (first: {})",
+                    ids.len(),
+                    agents.len(),
+                    ids[0]
+                )
+            };
+            format!("{who}: {m}")
+        })
+        .collect()
+}
+
+/// The true load state of one step, for baseline agents ([`Agent::ORACLE`]).
+struct Truth {
+    mass_kg: f64,
+    inertia_kg_m2: f64,
+    n: usize,
+    p_g: Vector2<f64>,
+    sum_z2_m2: f64,
+    com: Vector2<f64>,
+    v_com: Vector2<f64>,
+    omega: f64,
+}
+
+impl Truth {
+    fn new(
+        plant: &PayloadPlant,
+        snap: &crate::plant::BodySnapshot,
+        points: &[Vector2<f64>],
+        alive: &[bool],
+    ) -> Self {
+        let live: Vec<&Vector2<f64>> = points
+            .iter()
+            .zip(alive)
+            .filter_map(|(p, a)| a.then_some(p))
+            .collect();
+        let n = live.len();
+        let p_g = live.iter().copied().sum::<Vector2<f64>>() / n.max(1) as f64;
+        let sum_z2_m2 = live.iter().map(|p| (*p - p_g).norm_squared()).sum();
+        Self {
+            mass_kg: plant.total_mass_kg(),
+            inertia_kg_m2: plant.total_inertia_kg_m2(),
+            n,
+            p_g,
+            sum_z2_m2,
+            com: snap.com_in_world,
+            v_com: snap.v_com_in_world,
+            omega: snap.omega_rad_s,
+        }
+    }
+
+    fn for_robot(&self, p_i: &Vector2<f64>) -> Oracle {
+        let z_c = self.p_g - self.com;
+        Oracle {
+            mass_kg: self.mass_kg,
+            inertia_kg_m2: self.inertia_kg_m2,
+            n: self.n,
+            sum_z2_m2: self.sum_z2_m2,
+            v_com_in_world: self.v_com,
+            omega_rad_s: self.omega,
+            z_i_in_world: p_i - self.p_g,
+            z_c_in_world: z_c,
+            v_mean_in_world: self.v_com + self.omega * crate::plant::convert::perp(&z_c),
+        }
+    }
 }
 
 fn gaussian2(rng: &mut ChaCha8Rng) -> Vector2<f64> {

@@ -44,6 +44,13 @@ impl CentroidEstimator {
         self.x
     }
 
+    /// Rotates the estimate by `angle_rad`: the prediction step when the positions being
+    /// estimated rotate together (a rigid body spinning at ω rotates every p_i − p_G by ω dt).
+    /// If every robot rotates by the same angle, Σ x_i = 0 is kept.
+    pub fn rotate(&mut self, angle_rad: f64) {
+        self.x = nalgebra::Rotation2::new(angle_rad) * self.x;
+    }
+
     #[must_use]
     pub fn message(&self) -> CentroidMsg {
         CentroidMsg {

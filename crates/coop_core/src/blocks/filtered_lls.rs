@@ -72,6 +72,21 @@ impl<const M: usize, const P: usize> FilteredLls<M, P> {
         self.phi_f += self.alpha * (phi - self.phi_f);
     }
 
+    /// Restarts the filters at the next sample, keeping what has been learned. After a gap in
+    /// the data (a lost message) the identity k_f (y − y_f) = Φ_f θ no longer holds for the old
+    /// filter states; restarted ones (y_f = y, Φ_f = 0) satisfy it again exactly, so the fit stays
+    /// unbiased and only the information of the filters' transient is lost.
+    pub fn restart(&mut self) {
+        self.y_f = None;
+        self.phi_f = SMatrix::zeros();
+    }
+
+    /// Whether the filters have seen a sample since creation or the last restart.
+    #[must_use]
+    pub fn is_started(&self) -> bool {
+        self.y_f.is_some()
+    }
+
     /// Smallest eigenvalue of the information matrix Σ Φ_fᵀ Φ_f: the excitation so far.
     #[must_use]
     pub fn information(&self) -> f64 {

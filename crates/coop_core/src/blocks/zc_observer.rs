@@ -43,12 +43,25 @@ impl ZcObserver {
     /// The system matrix M(y, u) and input b(y, u) shared by the plant model and the observer.
     #[must_use]
     pub fn model(k_e: f64, y: f64, u: [f64; 3]) -> (Matrix3<f64>, Vector3<f64>) {
+        Self::model_split(k_e, y, y, u)
+    }
+
+    /// M and b with the rotation rate `y_rot` and the measurement `y_meas` given apart (equal in
+    /// the continuous-time observer).
+    #[must_use]
+    pub fn model_split(
+        k_e: f64,
+        y_rot: f64,
+        y_meas: f64,
+        u: [f64; 3],
+    ) -> (Matrix3<f64>, Vector3<f64>) {
         let [u1, u2, u3] = u;
         let m = Matrix3::new(
-            0.0, -y, -u2, //
-            y, 0.0, u1, //
+            0.0, -y_rot, -u2, //
+            y_rot, 0.0, u1, //
             u2, -u1, -k_e,
         );
+        let y = y_meas;
         (m, Vector3::new(u2 * y, -u1 * y, k_e * y + u3))
     }
 
@@ -76,6 +89,19 @@ impl ZcObserver {
         let (phi, gamma) = Self::flow(&m, &b, dt);
         self.x_hat = phi * self.x_hat + gamma;
         self.excitation += dt * y * y * (u[0] * u[0] + u[1] * u[1]);
+    }
+
+    /// One control step [t_s, t_{s+1}) of a continuous-time plant whose inputs are held over
+    /// the step, with ω sampled at both ends (`y_prev` = ω_s, `y` = ω_{s+1}). Freezing the
+    /// measurement at one end value biases ẑ_C by O(dt): the true ω ramps across the step, and
+    /// the innovation y − x̂₃ then carries ±Δω/2 on average. The frozen flow at the midpoint
+    /// (ω_s + ω_{s+1})/2, the ramp's mean, cancels that first-order term (test below: 40× less
+    /// at dt = 0.01 s).
+    pub fn step_sampled(&mut self, y_prev: f64, y: f64, u: [f64; 3], dt: f64) {
+        if self.x_hat.z.is_nan() {
+            self.x_hat.z = y_prev;
+        }
+        self.step(0.5 * (y_prev + y), u, dt);
     }
 
     /// Current estimate of z_C.
@@ -138,6 +164,52 @@ mod tests {
             "V went from {} to {}",
             v[0],
             v[v.len() - 1]
+        );
+    }
+
+    /// The z_C error after 60 s of a continuous plant (RK4, 64 sub-steps per control step)
+    /// with inputs held over each control step, for the end-value step and the sampled step.
+    fn continuous_plant_error(dt: f64) -> (f64, f64) {
+        let k_e = 2.0;
+        let mut x = Vector3::new(0.08, -0.05, 0.3);
+        let mut a = ZcObserver::new(k_e, [0.0, 0.0]);
+        let mut b = ZcObserver::new(k_e, [0.0, 0.0]);
+        let f = |x: &Vector3<f64>, u: &[f64; 3]| {
+            Vector3::new(-x.y * x.z, x.x * x.z, x.x * u[1] - x.y * u[0] + u[2])
+        };
+        for k in 0..(60.0 / dt) as usize {
+            let t = k as f64 * dt;
+            let u = [
+                2.0 * (1.3 * t).cos(),
+                2.0 * (1.3 * t).sin(),
+                0.1 * (0.7 * t).sin(),
+            ];
+            let w = x.z;
+            let h = dt / 64.0;
+            for _ in 0..64 {
+                let k1 = f(&x, &u);
+                let k2 = f(&(x + 0.5 * h * k1), &u);
+                let k3 = f(&(x + 0.5 * h * k2), &u);
+                let k4 = f(&(x + h * k3), &u);
+                x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            }
+            a.step(x.z, u, dt);
+            b.step_sampled(w, x.z, u, dt);
+        }
+        let z = nalgebra::Vector2::new(x.x, x.y);
+        let err = |o: &ZcObserver| (nalgebra::Vector2::from(o.z_c()) - z).norm();
+        (err(&a), err(&b))
+    }
+
+    #[test]
+    fn the_sampled_step_removes_the_first_order_bias() {
+        let (end_1, mid_1) = continuous_plant_error(0.01);
+        let (end_2, mid_2) = continuous_plant_error(0.005);
+        // End value: first order (measured 4.2e-4 and 2.2e-4 m). Midpoint: 9.8e-6 and 6.2e-6 m.
+        assert!(end_1 / end_2 > 1.8, "{end_1} {end_2}");
+        assert!(
+            mid_1 < end_1 / 40.0 && mid_2 < end_2 / 30.0,
+            "{mid_1} {mid_2}"
         );
     }
 

@@ -33,6 +33,9 @@ pub struct PlantConfig {
     pub dt_s: f64,
     /// When false the world is frozen: sensing still works, stepping does nothing (benches).
     pub physics: bool,
+    /// Physics sub-steps per control step (≥ 1); more approach continuous-time dynamics under
+    /// forces held over the control step.
+    pub substeps: u32,
 }
 
 /// The payload's state at one instant, read once per step and shared by every robot's sensor.
@@ -65,6 +68,7 @@ pub struct PayloadPlant {
     mounts: Vec<RobotMount>,
     friction: Friction,
     physics: bool,
+    substeps: u32,
 }
 
 fn payload_collider(shape: &Shape) -> ColliderBuilder {
@@ -101,7 +105,8 @@ impl PayloadPlant {
     pub fn new(cfg: &PlantConfig) -> Self {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
-        world.integration_parameters.dt = cfg.dt_s;
+        let substeps = cfg.substeps.max(1);
+        world.integration_parameters.dt = cfg.dt_s / f64::from(substeps);
         // Robots are point masses on the body, summed once (exact parallel-axis sums) rather
         // than one collider each, so the broad phase does not grow with n.
         let robots_mass: MassProperties = cfg
@@ -168,6 +173,7 @@ impl PayloadPlant {
             mounts: cfg.robots.clone(),
             friction: cfg.friction,
             physics: cfg.physics,
+            substeps,
         }
     }
 
@@ -211,12 +217,19 @@ impl PayloadPlant {
         }
     }
 
-    /// Applies each robot's force at its attachment point (forces are reset every step), plus
-    /// ground friction, and advances the world by dt.
+    /// Holds each robot's force (world frame) over the control step and advances the world by
+    /// dt, in `substeps` equal sub-steps; each re-applies the forces at the attachment points'
+    /// current positions (the lever arms follow the body) and adds ground friction.
     pub fn apply_and_step(&mut self, forces_in_world: &[Vector2<f64>]) {
         if !self.physics {
             return;
         }
+        for _ in 0..self.substeps {
+            self.substep(forces_in_world);
+        }
+    }
+
+    fn substep(&mut self, forces_in_world: &[Vector2<f64>]) {
         let snap = self.snapshot();
         let (mass_kg, inertia_kg_m2) = (self.total_mass_kg(), self.total_inertia_kg_m2());
         let dt_s = self.world.integration_parameters.dt;

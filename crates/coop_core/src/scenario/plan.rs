@@ -77,6 +77,7 @@ impl Plan {
             obstacles: spec.obstacles.clone(),
             dt_s: spec.dt_s,
             physics: spec.execution.physics,
+            substeps: spec.execution.physics_substeps,
         };
         let steps = (spec.duration_s / spec.dt_s).round() as u64;
         Ok(Self {

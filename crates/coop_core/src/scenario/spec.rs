@@ -1,5 +1,6 @@
 //! The scenario format. Every struct rejects unknown keys, every physical field carries its unit.
 
+use crate::algorithms::franchi::FranchiSpec;
 use crate::algorithms::transport_pi::TransportPiGains;
 use crate::net::ChannelModel;
 use crate::plant::{Friction, Obstacle, Shape};
@@ -107,6 +108,8 @@ pub enum GraphSpec {
 pub enum AlgorithmSpec {
     /// Farivarnejad & Berman, eqs. (3) and (39).
     TransportPi(TransportPiGains),
+    /// Franchi et al.: estimate the unknown load from contact velocities, then track.
+    Franchi(FranchiSpec),
     /// Metropolis average consensus of one value per robot. `values` gives each robot's
     /// initial value; without it each robot draws its own uniformly in [0, 1) from its seed.
     Consensus {
@@ -120,6 +123,7 @@ impl AlgorithmSpec {
     pub fn kind(&self) -> &'static str {
         match self {
             AlgorithmSpec::TransportPi(_) => "transport_pi",
+            AlgorithmSpec::Franchi(_) => "franchi",
             AlgorithmSpec::Consensus { .. } => "consensus",
         }
     }
@@ -211,6 +215,12 @@ pub struct ExecutionSpec {
     /// Integrate the payload (false freezes it: for benchmarks of the agents alone).
     #[serde(default = "yes")]
     pub physics: bool,
+    /// Physics sub-steps per control step: the robots' forces are held over the control step
+    /// and re-applied at the moving attachment points each sub-step. 1 is one rapier step
+    /// (itself 4 internal solver sub-steps with the lever arms frozen); more approach
+    /// continuous-time dynamics, at a cost linear in the count.
+    #[serde(default = "one")]
+    pub physics_substeps: u32,
     /// Send every message through its real wire encoding and back (slower; for checking).
     pub wire_roundtrip: bool,
 }
@@ -221,6 +231,7 @@ impl Default for ExecutionSpec {
             threads: 0,
             parallel_min_robots: 4096,
             physics: true,
+            physics_substeps: 1,
             wire_roundtrip: false,
         }
     }

@@ -2,6 +2,7 @@
 //! naming the field and the reason.
 
 use super::spec::*;
+use crate::algorithms::franchi::FranchiSpec;
 use crate::algorithms::transport_pi::TransportPiGains;
 use crate::error::ScenarioError;
 use crate::plant::{Obstacle, Shape};
@@ -54,6 +55,9 @@ pub fn validate(s: &ScenarioSpec) -> R {
     let n = s.robots.len() as u32;
     validate_graph(&s.graph, n)?;
     validate_algorithm(&s.algorithm, n)?;
+    if let AlgorithmSpec::Franchi(f) = &s.algorithm {
+        validate_franchi(f, s)?;
+    }
     non_negative("noise.velocity_std_m_s", s.noise.velocity_std_m_s)?;
     non_negative("noise.force_std_n", s.noise.force_std_n)?;
     validate_channel(s, n)?;
@@ -108,6 +112,12 @@ pub fn validate(s: &ScenarioSpec) -> R {
         }
     }
     positive("dt_s", s.dt_s)?;
+    if !(1..=1000).contains(&s.execution.physics_substeps) {
+        return err(
+            "execution.physics_substeps",
+            format!("must be in [1, 1000], got {}", s.execution.physics_substeps),
+        );
+    }
     finite("duration_s", s.duration_s)?;
     if s.duration_s < s.dt_s {
         return err(
@@ -258,6 +268,7 @@ fn validate_algorithm(a: &AlgorithmSpec, n: u32) -> R {
             non_negative("algorithm.k_i", *k_i)?;
             finite_all("algorithm.v_des_m_s", v_des_m_s)
         }
+        AlgorithmSpec::Franchi(_) => Ok(()),
         AlgorithmSpec::Consensus { values } => {
             if let Some(v) = values {
                 if v.len() != n as usize {
@@ -271,6 +282,88 @@ fn validate_algorithm(a: &AlgorithmSpec, n: u32) -> R {
             Ok(())
         }
     }
+}
+
+/// The `franchi` section: every gain and duration, and the delay against the channel.
+fn validate_franchi(f: &FranchiSpec, s: &ScenarioSpec) -> R {
+    let a = "algorithm";
+    let p = &f.phases;
+    for (name, v) in [
+        ("spin_s", p.spin_s),
+        ("inertia_s", p.inertia_s),
+        ("observe_s", p.observe_s),
+        ("mass_s", p.mass_s),
+    ] {
+        non_negative(&format!("{a}.phases.{name}"), v)?;
+    }
+    let x = &f.excitation;
+    if x.spin_sign != 1.0 && x.spin_sign != -1.0 {
+        return err(
+            format!("{a}.excitation.spin_sign"),
+            format!(
+                "must be +1 (counter-clockwise) or −1 (clockwise), got {}",
+                x.spin_sign
+            ),
+        );
+    }
+    non_negative(
+        &format!("{a}.excitation.spin_gain_n_s_m"),
+        x.spin_gain_n_s_m,
+    )?;
+    positive(&format!("{a}.excitation.spin_speed_m_s"), x.spin_speed_m_s)?;
+    finite(
+        &format!("{a}.excitation.inertia_torque_n_m"),
+        x.inertia_torque_n_m,
+    )?;
+    positive(
+        &format!("{a}.excitation.inertia_period_s"),
+        x.inertia_period_s,
+    )?;
+    finite(&format!("{a}.excitation.force_n"), x.force_n)?;
+    positive(&format!("{a}.excitation.force_period_s"), x.force_period_s)?;
+    let e = &f.estimator;
+    positive(&format!("{a}.estimator.lls_k_f"), e.lls_k_f)?;
+    if e.lls_k_f * s.dt_s > 1.0 {
+        return err(
+            format!("{a}.estimator.lls_k_f"),
+            format!(
+                "k_f·dt must be ≤ 1 for the sampled filter, got {}",
+                e.lls_k_f * s.dt_s
+            ),
+        );
+    }
+    non_negative(
+        &format!("{a}.estimator.min_rel_speed_m_s"),
+        e.min_rel_speed_m_s,
+    )?;
+    positive(&format!("{a}.estimator.axis_gain"), e.axis_gain)?;
+    if e.axis_gain > 1.0 {
+        return err(
+            format!("{a}.estimator.axis_gain"),
+            format!("must be in (0, 1], got {}", e.axis_gain),
+        );
+    }
+    non_negative(&format!("{a}.estimator.warmup_s"), e.warmup_s)?;
+    positive(&format!("{a}.estimator.observer_k_e"), e.observer_k_e)?;
+    // A sample of step s sent in round 0 arrives in round sR + L; it is used at the end of step
+    // s + D, round (s + D)R + R − 1. The force averages of step s exist from step s + 1 on.
+    let (l, r) = (s.channel.latency_rounds, s.rounds_per_step.max(1));
+    let need = (l + 1).saturating_sub(r).div_ceil(r).max(1);
+    let most = (crate::algorithms::franchi::pair::SLOTS - 1) as u32;
+    if e.delay_steps < need || e.delay_steps > most {
+        return err(
+            format!("{a}.estimator.delay_steps"),
+            format!(
+                "must be in [{need}, {most}] for latency_rounds = {l} and rounds_per_step = {r}, got {}",
+                e.delay_steps
+            ),
+        );
+    }
+    let c = &f.control;
+    non_negative(&format!("{a}.control.k_v"), c.k_v)?;
+    non_negative(&format!("{a}.control.k_w"), c.k_w)?;
+    finite_all(&format!("{a}.control.v_des_m_s"), &c.v_des_m_s)?;
+    finite(&format!("{a}.control.omega_des_rad_s"), c.omega_des_rad_s)
 }
 
 fn validate_channel(s: &ScenarioSpec, n: u32) -> R {

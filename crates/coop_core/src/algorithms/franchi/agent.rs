@@ -1,0 +1,586 @@
+//! The fully decentralized `franchi` robot: the slides' estimation pipeline feeding the
+//! partially decentralized law. Built from its own config only; it sees its contact velocity,
+//! its own force and its neighbours' messages.
+//!
+//! One control step k, in the runtime's order:
+//! - `sense`: store v_Ci(k); set the dynamic-consensus inputs (own velocity, own applied force
+//!   of step k − 1, own ‖ẑ_i‖² and ẑ_i^⊥ᵀ f_i).
+//! - `exchange` (R rounds): file neighbours' velocity samples; one iteration each of centroid
+//!   estimation, dynamic consensus and the count consensus; broadcast.
+//! - `act`: process the kinematics of step s = k − D (D = `delay_steps`, so that the
+//!   neighbours' samples of step s have arrived): z_ij and ω̂(s); then the dynamic part at s:
+//!   the J⁻¹ fit, the z_C observer, the m⁻¹ fit; then predict every estimate to step k and
+//!   apply the force of the current phase.
+
+use super::control::{Knowledge, hold_torque_n_m, spin_force, tracking_force};
+use super::msg::{DYN, FranchiMsg, HISTORY, step_of};
+use super::pair::{PairGains, PairTracker, SLOTS};
+use super::phase::{Phase, common_force_n, inertia_torque_n_m};
+use super::probes::{PROBES, ProbeRow, valid};
+use super::spec::FranchiSpec;
+use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
+use crate::blocks::centroid::{CentroidEstimator, CentroidMsg};
+use crate::blocks::consensus::{ConsensusMsg, MetropolisAverager};
+use crate::blocks::dynamic_consensus::{DynamicAverage, DynamicMsg};
+use crate::blocks::filtered_lls::ScalarLls;
+use crate::blocks::zc_observer::ZcObserver;
+use crate::net::{Inbox, Outbox};
+use crate::plant::convert::perp;
+use nalgebra::{Matrix1, Matrix2x1, Rotation2, SVector, Vector1, Vector2};
+
+/// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
+pub const MIN_OBSERVABILITY: f64 = 1e-2;
+
+fn ring_get<T: Copy>(ring: &[(u64, T); SLOTS], step: u64) -> Option<T> {
+    let (s, v) = ring[(step % SLOTS as u64) as usize];
+    (s == step).then_some(v)
+}
+
+fn ring_put<T>(ring: &mut [(u64, T); SLOTS], step: u64, v: T) {
+    ring[(step % SLOTS as u64) as usize] = (step, v);
+}
+
+#[derive(Debug, Clone)]
+pub struct FranchiAgent {
+    spec: FranchiSpec,
+    dt_s: f64,
+    delay: u64,
+    degree: u32,
+    gains: PairGains,
+    pairs: Vec<PairTracker>,
+    /// Current step and its measurements.
+    k: u64,
+    v_now: Vector2<f64>,
+    f_prev: Vector2<f64>,
+    /// Of the force commanded last step: its zero-sum part c ẑ_i^⊥ (whose team sums are known:
+    /// Σ c ẑ_i^⊥ = 0 and Σ ẑ_i^⊥ᵀ c ẑ_i^⊥ = c Σ‖ẑ_i‖², the torque in `torque_cmd`), and the
+    /// ẑ_i it used.
+    zero_sum_force: Vector2<f64>,
+    z_i_used: Vector2<f64>,
+    own_v: [(u64, Vector2<f64>); SLOTS],
+    /// Team averages of step k's inputs, as they stood after each step's rounds.
+    force_avg: [(u64, [f64; 3]); SLOTS],
+    r: SVector<f64, DYN>,
+    centroid: CentroidEstimator,
+    /// Centroid states sent before this step are ignored (see `restart_centroid`).
+    centroid_epoch: u64,
+    dynamic: Option<DynamicAverage<DYN>>,
+    count: MetropolisAverager,
+    /// ω̂ at step `s_done`, the last step whose kinematics were processed.
+    omega: Option<f64>,
+    /// ω̂ of the step before `s_done`.
+    omega_prev: Option<f64>,
+    s_done: Option<u64>,
+    n_hat: Option<f64>,
+    s_hat: Option<f64>,
+    /// ω̂ when the spin phase ended: the reference of the spin hold.
+    omega_ref: Option<f64>,
+    /// Torque the team was commanded over each step (known torque + hold), for the J⁻¹ fit.
+    torque_cmd: [(u64, f64); SLOTS],
+    j_lls: ScalarLls<1>,
+    j_inv: Option<f64>,
+    observer: ZcObserver,
+    observer_steps: u64,
+    /// z_C frozen in the frame of the first pair's axis: (along, across).
+    zc_in_pair_frame: Option<(f64, f64)>,
+    zc_at_s: Option<Vector2<f64>>,
+    m_lls: ScalarLls<2>,
+    m_inv: Option<f64>,
+    out: ProbeRow,
+    idle_track_steps: u64,
+    idle_id_steps: u64,
+}
+
+impl FranchiAgent {
+    /// # Panics
+    /// Never for a validated spec (validation checks 0 < k_f dt ≤ 1).
+    #[must_use]
+    pub fn new(ctx: &AgentContext, spec: &FranchiSpec) -> Self {
+        let e = &spec.estimator;
+        let x = &spec.excitation;
+        let dt = ctx.dt_s;
+        let lls2 = || ScalarLls::<2>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt");
+        let alpha = e.axis_gain;
+        let degree = ctx.neighbors.len() as u32;
+        Self {
+            spec: *spec,
+            dt_s: dt,
+            delay: u64::from(e.delay_steps),
+            degree,
+            gains: PairGains {
+                alpha,
+                beta: alpha * alpha / (2.0 - alpha),
+                min_rel_speed_m_s: e.min_rel_speed_m_s,
+                warmup_steps: (e.warmup_s / dt).round() as u32,
+                spin_sign: x.spin_sign.signum(),
+                dt_s: dt,
+            },
+            pairs: ctx
+                .neighbors
+                .iter()
+                .map(|&j| PairTracker::new(j, lls2()))
+                .collect(),
+            k: 0,
+            v_now: Vector2::zeros(),
+            f_prev: Vector2::zeros(),
+            zero_sum_force: Vector2::zeros(),
+            z_i_used: Vector2::zeros(),
+            own_v: [(u64::MAX, Vector2::zeros()); SLOTS],
+            force_avg: [(u64::MAX, [0.0; 3]); SLOTS],
+            r: SVector::zeros(),
+            centroid: CentroidEstimator::new(degree),
+            centroid_epoch: 0,
+            dynamic: None,
+            // The anchor is robot 0 by convention: a fact of its own id, not of the team.
+            count: MetropolisAverager::new(if ctx.id == 0 { 1.0 } else { 0.0 }, degree),
+            omega: None,
+            omega_prev: None,
+            s_done: None,
+            n_hat: None,
+            s_hat: None,
+            omega_ref: None,
+            torque_cmd: [(u64::MAX, 0.0); SLOTS],
+            j_lls: ScalarLls::<1>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt"),
+            j_inv: None,
+            observer: ZcObserver::new(e.observer_k_e, [0.0, 0.0]),
+            observer_steps: 0,
+            zc_in_pair_frame: None,
+            zc_at_s: None,
+            m_lls: lls2(),
+            m_inv: None,
+            out: ProbeRow::default(),
+            idle_track_steps: 0,
+            idle_id_steps: 0,
+        }
+    }
+
+    fn phase(&self, step: u64) -> (Phase, f64) {
+        Phase::at(&self.spec.phases, step as f64 * self.dt_s)
+    }
+
+    fn mean(&self) -> SVector<f64, DYN> {
+        self.dynamic.map_or(self.r, |d| d.estimate())
+    }
+
+    /// Kinematics of step s: every pair, then the slides' ω = z_ij^⊥ᵀ ż_ij / ‖z_ij‖² combined
+    /// over the pairs by least squares, ω̂(s) = Σ_j z_ij^⊥ᵀ ż_ij / Σ_j ‖z_ij‖² (longer baselines
+    /// weigh more: they measure ω more precisely); before any d̂_ij is known, the mean of the
+    /// pairs' axis rates.
+    fn kinematics(&mut self, s: u64) {
+        let Some(v) = ring_get(&self.own_v, s) else {
+            return;
+        };
+        let fit = self.phase(s).0.is_identification();
+        let (mut num, mut den, mut raw, mut count) = (0.0, 0.0, 0.0, 0usize);
+        for p in &mut self.pairs {
+            p.process(s, &v, fit, &self.gains);
+            if !p.was_excited() {
+                continue;
+            }
+            match p.omega_terms() {
+                Some((a, b)) => {
+                    num += a;
+                    den += b;
+                }
+                None => {
+                    raw += p.rate_rad_s();
+                    count += 1;
+                }
+            }
+        }
+        self.omega_prev = self.omega;
+        self.omega = if den > 0.0 {
+            Some(num / den)
+        } else if count > 0 && fit {
+            Some(raw / count as f64)
+        } else {
+            self.omega
+        };
+        self.s_done = Some(s);
+    }
+
+    /// z_C at step s: the observer while identifying; afterwards the frozen body-frame value
+    /// carried by the first pair's axis (z_C turns with the body exactly as z_ij does).
+    fn z_c_at(&self, s: u64) -> Option<Vector2<f64>> {
+        let _ = s;
+        if let Some((a, c)) = self.zc_in_pair_frame {
+            let u = self.pairs.iter().find_map(PairTracker::z_ij)?.normalize();
+            return Some(a * u + c * perp(&u));
+        }
+        (self.observer_steps > 0).then(|| Vector2::from(self.observer.z_c()))
+    }
+
+    /// The dynamic part at step s: J⁻¹, z_C, m⁻¹.
+    fn dynamics(&mut self, s: u64) {
+        let (phase, t_in) = self.phase(s);
+        let Some(w) = self.omega else {
+            return;
+        };
+        let _ = t_in;
+        if let (Phase::Inertia, Some(tau)) = (phase, ring_get(&self.torque_cmd, s)) {
+            // ω̇ = J⁻¹ τ, τ = k_z Σ‖z_i‖² the torque the team applied over [t_s, t_s+1).
+            self.j_lls.update(&Vector1::new(w), &Matrix1::new(tau));
+            self.j_inv = self.j_lls.estimate().map(|t| t.x).filter(|t| *t > 0.0);
+        }
+        let (prev_phase, _) = self.phase(s.saturating_sub(1));
+        let observing = matches!(prev_phase, Phase::Observe | Phase::Mass) && s >= 1;
+        if observing && self.zc_in_pair_frame.is_none() {
+            if let (Some(j_inv), Some(n), Some(avg)) =
+                (self.j_inv, self.n_hat, ring_get(&self.force_avg, s - 1))
+            {
+                // (□): ω̇ = z_C^⊥ᵀ f̄ + η, f̄ = J⁻¹ n f_mean, η = J⁻¹ Σ z_i^⊥ᵀ (f_i − f_mean);
+                // the consensus carries what the robots do not know in closed form, the
+                // commanded zero-sum torque is added back.
+                let tau = ring_get(&self.torque_cmd, s - 1).unwrap_or(0.0);
+                let u = [
+                    j_inv * n * avg[0],
+                    j_inv * n * avg[1],
+                    j_inv * (n * avg[2] + tau),
+                ];
+                self.observer
+                    .step_sampled(self.omega_prev.unwrap_or(w), w, u, self.dt_s);
+                self.observer_steps += 1;
+            }
+        }
+        if phase == Phase::Track && self.zc_in_pair_frame.is_none() && self.observer_steps > 0 {
+            if let Some(u) = self.pairs.iter().find_map(PairTracker::z_ij) {
+                let u = u.normalize();
+                let z = Vector2::from(self.observer.z_c());
+                self.zc_in_pair_frame = Some((z.dot(&u), perp(&u).dot(&z)));
+            }
+        }
+        self.zc_at_s = self.z_c_at(s);
+        if phase == Phase::Mass {
+            if let (Some(n), Some(avg), Some(zc), Some(v)) = (
+                self.n_hat,
+                ring_get(&self.force_avg, s),
+                self.zc_at_s,
+                ring_get(&self.own_v, s),
+            ) {
+                // v_C = v_Ci − ω (z_i + z_C)^⊥, then v̇_C = m⁻¹ n f_mean.
+                let back = (self.k - s) as f64 * self.dt_s;
+                let z_i = Rotation2::new(-w * back) * self.centroid.estimate();
+                let v_c = v - w * perp(&(z_i + zc));
+                let phi = Matrix2x1::new(n * avg[0], n * avg[1]);
+                self.m_lls.update(&v_c, &phi);
+                self.m_inv = self.m_lls.estimate().map(|t| t.x).filter(|t| *t > 0.0);
+            }
+        }
+    }
+
+    /// Freezes n̂ and Σ‖ẑ_i‖² when the spin phase ends (both are constants).
+    fn freeze_geometry(&mut self) {
+        if self.s_hat.is_some() || self.omega.is_none() {
+            return;
+        }
+        let mean = self.mean();
+        let c = self.count.value;
+        if c > 0.0 && self.pairs.iter().all(|p| p.d_m().is_some()) {
+            let n = 1.0 / c;
+            if std::env::var("DBG").is_ok() {
+                eprintln!(
+                    "DBG d {:?} x {:?}",
+                    self.pairs.iter().map(|p| p.d_m()).collect::<Vec<_>>(),
+                    self.centroid.estimate()
+                );
+            }
+            self.n_hat = Some(n);
+            self.s_hat = Some(n * mean[3]);
+            self.omega_ref = self.omega;
+        }
+    }
+
+    /// Restarts centroid estimation from x_i = 0 at a common instant (the middle of the spin
+    /// phase). Σ x_i = 0 is what makes the estimates relative to the centroid, and the
+    /// iteration preserves it only while every robot rotates its estimate by the same angle; the
+    /// spin-up breaks that (robots' ω̂ become available at different steps), so the early sum
+    /// is discarded once the kinematics have settled. Messages sent before the restart are
+    /// ignored by everyone, which keeps the restart symmetric.
+    fn restart_centroid(&mut self) {
+        self.centroid = CentroidEstimator::new(self.degree);
+        self.centroid_epoch = self.k + 1;
+    }
+
+    /// Everything the law needs, predicted to the current step; `None` while any is unknown.
+    fn knowledge(&self) -> Option<Knowledge> {
+        let w = self.omega?;
+        let ahead = (self.k - self.s_done?) as f64 * self.dt_s;
+        let z_i = self.centroid.estimate();
+        let z_c = Rotation2::new(w * ahead) * self.zc_at_s?;
+        Some(Knowledge {
+            mass_kg: 1.0 / self.m_inv?,
+            inertia_kg_m2: 1.0 / self.j_inv?,
+            n: self.n_hat?,
+            sum_z2_m2: self.s_hat?,
+            v_com_in_world: self.v_now - w * perp(&(z_i + z_c)),
+            omega_rad_s: w,
+            z_i_in_world: z_i,
+            z_c_in_world: z_c,
+        })
+    }
+
+    fn force(&mut self) -> Option<Vector2<f64>> {
+        let (phase, t_in) = self.phase(self.k);
+        let x = self.spec.excitation;
+        self.zero_sum_force = Vector2::zeros();
+        self.z_i_used = self.centroid.estimate();
+        ring_put(&mut self.torque_cmd, self.k, 0.0);
+        match phase {
+            Phase::Spin => {
+                let mean = self.mean();
+                let v_bar = Vector2::new(mean[0], mean[1]);
+                Some(spin_force(
+                    x.spin_gain_n_s_m,
+                    x.spin_speed_m_s,
+                    &(self.v_now - v_bar),
+                    mean[2],
+                ))
+            }
+            Phase::Inertia | Phase::Observe | Phase::Mass => {
+                let s = self.s_hat?;
+                let hold = hold_torque_n_m(x.spin_hold_n_m_s, self.omega_ref?, self.omega?);
+                let (tau, common) = if phase == Phase::Inertia {
+                    (inertia_torque_n_m(&x, t_in) + hold, Vector2::zeros())
+                } else {
+                    (hold, common_force_n(&x, t_in) / self.n_hat?)
+                };
+                ring_put(&mut self.torque_cmd, self.k, tau);
+                self.zero_sum_force = tau / s * perp(&self.z_i_used);
+                Some(common + self.zero_sum_force)
+            }
+            Phase::Track => Some(tracking_force(&self.spec.control, &self.knowledge()?)),
+        }
+    }
+
+    fn fill_probes(&mut self) {
+        let (phase, _) = self.phase(self.k);
+        let k = self.knowledge();
+        let w = self.omega;
+        let nan2 = Vector2::repeat(f64::NAN);
+        let kin = w.is_some() && self.pairs.iter().all(|p| p.d_m().is_some());
+        let obs =
+            self.observer.excitation() >= MIN_OBSERVABILITY || self.zc_in_pair_frame.is_some();
+        let mut bits = 0u32;
+        for (on, b) in [
+            (kin, valid::KINEMATICS),
+            (self.s_hat.is_some(), valid::SUM_Z2),
+            (self.j_inv.is_some(), valid::INERTIA),
+            (obs && self.zc_at_s.is_some(), valid::Z_C),
+            (self.m_inv.is_some(), valid::MASS),
+            (phase == Phase::Track && k.is_some(), valid::TRACKING),
+        ] {
+            if on {
+                bits |= b;
+            }
+        }
+        let ahead = self.s_done.map_or(0.0, |s| (self.k - s) as f64 * self.dt_s);
+        let z_c = self
+            .zc_at_s
+            .zip(w)
+            .map_or(nan2, |(z, w)| Rotation2::new(w * ahead) * z);
+        self.out = ProbeRow {
+            phase: phase as u8 as f64,
+            omega: w.unwrap_or(f64::NAN),
+            z_i: if kin { self.centroid.estimate() } else { nan2 },
+            z_c,
+            v_c: w.map_or(nan2, |w| {
+                self.v_now - w * perp(&(self.centroid.estimate() + z_c))
+            }),
+            m: self.m_inv.map_or(f64::NAN, |t| 1.0 / t),
+            j: self.j_inv.map_or(f64::NAN, |t| 1.0 / t),
+            s: self.s_hat.unwrap_or(f64::NAN),
+            n: self.n_hat.unwrap_or(f64::NAN),
+            valid: f64::from(bits),
+            zc_excitation: self.observer.excitation(),
+        };
+    }
+}
+
+impl Agent for FranchiAgent {
+    type Msg = FranchiMsg;
+    const PROBES: &'static [ProbeSpec] = PROBES;
+
+    fn sense(&mut self, local: &Local) {
+        self.k = (local.t_s / self.dt_s).round() as u64;
+        self.v_now = local.v_contact_in_world;
+        self.f_prev = local.f_applied_in_world;
+        ring_put(&mut self.own_v, self.k, self.v_now);
+        let mean = self.mean();
+        let v_rel = self.v_now - Vector2::new(mean[0], mean[1]);
+        let z_i = self.centroid.estimate();
+        // The consensus tracks only what is not known in closed form: the zero-sum part of last
+        // step's command adds nothing to f_mean and a known torque to η (added back in use).
+        // Under the identification laws every robot's remainder is then the same, so the
+        // dynamic consensus has nothing to lag behind.
+        let f_rest = self.f_prev - self.zero_sum_force;
+        self.r = SVector::from([
+            self.v_now.x,
+            self.v_now.y,
+            if self.dynamic.is_some() {
+                v_rel.norm_squared()
+            } else {
+                0.0
+            },
+            z_i.norm_squared(),
+            f_rest.x,
+            f_rest.y,
+            // η's summand in the slides' form z_i^⊥ᵀ (f_i − f_mean): the same sum (Σ z_i^⊥ = 0)
+            // but far less disagreement between robots when they apply a common force.
+            perp(&self.z_i_used).dot(&(f_rest - Vector2::new(mean[4], mean[5]))),
+        ]);
+        if self.dynamic.is_none() {
+            self.dynamic = Some(DynamicAverage::new(self.r, self.degree));
+        }
+    }
+
+    fn exchange(
+        &mut self,
+        _round: u32,
+        inbox: &Inbox<'_, FranchiMsg>,
+        out: &mut Outbox<'_, FranchiMsg>,
+    ) {
+        let ahead_base = self.s_done;
+        let mut centroid_in = Vec::with_capacity(self.pairs.len());
+        for (j, m) in inbox.iter() {
+            let Ok(idx) = self.pairs.binary_search_by_key(&j, |p| p.neighbor) else {
+                continue;
+            };
+            let pair = &mut self.pairs[idx];
+            if let Some(step) = step_of(m.step_lo, self.k) {
+                for (h, v) in m.v_hist.iter().enumerate() {
+                    if let Some(s) = step.checked_sub(h as u64) {
+                        pair.store(s, *v);
+                    }
+                }
+            }
+            let sent = step_of(m.step_lo, self.k).unwrap_or(0);
+            if sent < self.centroid_epoch {
+                continue;
+            }
+            if let Some(z) = ahead_base.and_then(|s| pair.z_ij_ahead(self.k - s, self.dt_s)) {
+                // x_j was sent `age` steps ago; the body has turned since.
+                let age = self.k - sent;
+                let turn = self.omega.unwrap_or(0.0) * age as f64 * self.dt_s;
+                centroid_in.push((
+                    CentroidMsg {
+                        x: (Rotation2::new(turn) * Vector2::from(m.centroid)).into(),
+                        degree: m.degree,
+                    },
+                    z,
+                ));
+            }
+        }
+        self.centroid.update(centroid_in);
+        if let Some(d) = self.dynamic.as_mut() {
+            d.update(
+                inbox.iter().map(|(_, m)| DynamicMsg {
+                    x: m.dynamic,
+                    degree: m.degree,
+                }),
+                &self.r,
+            );
+        }
+        self.count.update(inbox.iter().map(|(_, m)| ConsensusMsg {
+            value: m.count,
+            degree: m.degree,
+        }));
+        let mut v_hist = [[f64::NAN; 2]; HISTORY];
+        for (h, slot) in v_hist.iter_mut().enumerate() {
+            if let Some(v) = self
+                .k
+                .checked_sub(h as u64)
+                .and_then(|s| ring_get(&self.own_v, s))
+            {
+                *slot = v.into();
+            }
+        }
+        out.broadcast(&FranchiMsg {
+            step_lo: self.k as u8,
+            v_hist,
+            degree: self.degree,
+            centroid: self.centroid.estimate().into(),
+            dynamic: self.mean().into(),
+            count: self.count.value,
+        });
+    }
+
+    fn act(&mut self) -> Command {
+        if self.k >= 1 {
+            let m = self.mean();
+            ring_put(&mut self.force_avg, self.k - 1, [m[4], m[5], m[6]]);
+        }
+        if let Some(s) = self.k.checked_sub(self.delay) {
+            self.kinematics(s);
+            if self.phase(s).0 >= Phase::Inertia {
+                self.freeze_geometry();
+            }
+            self.dynamics(s);
+        }
+        let restart_k = (0.5 * self.spec.phases.spin_s / self.dt_s).round() as u64;
+        if self.k == restart_k {
+            self.restart_centroid();
+        }
+        let f = self.force();
+        if f.is_none() {
+            if self.phase(self.k).0 == Phase::Track {
+                self.idle_track_steps += 1;
+            } else {
+                self.idle_id_steps += 1;
+            }
+        }
+        self.fill_probes();
+        // Predict the centroid estimate to the next step: the body turns by ω dt.
+        if let Some(w) = self.omega {
+            self.centroid.rotate(w * self.dt_s);
+        }
+        f.map_or(Command::Idle, Command::Force)
+    }
+
+    fn probe(&self, out: &mut [f64]) {
+        self.out.write(out);
+    }
+
+    fn report(&self, out: &mut Vec<String>) {
+        if self.pairs.iter().all(|p| !p.was_excited()) {
+            out.push(format!(
+                "the load never turned (every ‖ż_ij‖ < min_rel_speed_m_s = {}): ω, z_ij and z_i are \
+                 not observable, and nothing after them can be estimated; give the load an initial \
+                 spin (initial.twist) or raise excitation.spin_gain_n_s_m",
+                self.spec.estimator.min_rel_speed_m_s
+            ));
+        } else if self.s_hat.is_none() {
+            out.push(
+                "the kinematic part did not converge during the spin phase (some d_ij never \
+                 became valid): n and Σ‖z_i‖² are unknown; lengthen phases.spin_s"
+                    .to_string(),
+            );
+        }
+        if self.s_hat.is_some() && self.j_inv.is_none() {
+            out.push("J was never identified: lengthen phases.inertia_s or raise excitation.inertia_torque_n_m".into());
+        }
+        if self.j_inv.is_some() && self.observer.excitation() < MIN_OBSERVABILITY {
+            out.push(format!(
+                "z_C was not observable: ∫ω²‖f̄‖² dt = {:.3e} < {MIN_OBSERVABILITY:e} over the observe and \
+                 mass phases (it needs ω ≢ 0 and Σ f ≢ 0); z_C, v_C and m are not trustworthy",
+                self.observer.excitation()
+            ));
+        }
+        if self.j_inv.is_some() && self.m_inv.is_none() {
+            out.push(
+                "m was never identified: lengthen phases.mass_s or raise excitation.force_n".into(),
+            );
+        }
+        if self.idle_track_steps > 0 {
+            out.push(format!(
+                "{} tracking steps without valid estimates: the robot applied no force then",
+                self.idle_track_steps
+            ));
+        }
+        let missing: u64 = self.pairs.iter().map(|p| p.missing).sum();
+        let _ = missing;
+    }
+
+    fn state_bytes(&self) -> usize {
+        std::mem::size_of_val(self) + self.pairs.capacity() * std::mem::size_of::<PairTracker>()
+    }
+}

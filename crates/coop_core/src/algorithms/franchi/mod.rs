@@ -1,0 +1,24 @@
+//! `franchi`: decentralized estimation of an unknown load from contact velocities only, and
+//! the decentralized control law that uses the estimates (Franchi, Petitti & Rizzo, ICRA 2015;
+//! Petitti, Franchi, Di Paola & Rizzo, ICRA 2016; the slides in `../shared/papers`).
+//!
+//! - [`spec`]: the scenario section (mode, phases, excitation, gains, task).
+//! - [`phase`]: the identification schedule and its excitation signals.
+//! - [`pair`]: z_ij from the relative contact velocity (d_ij by filtered least squares).
+//! - [`agent`]: the estimated (fully decentralized) robot; [`ideal`]: the true-value baseline.
+//! - [`control`]: the partially decentralized law and the spin-up law.
+
+pub mod agent;
+pub mod control;
+pub mod ideal;
+pub mod msg;
+pub mod pair;
+pub mod phase;
+pub mod probes;
+pub mod spec;
+
+pub use agent::FranchiAgent;
+pub use ideal::FranchiIdealAgent;
+pub use spec::{
+    FranchiControl, FranchiEstimator, FranchiExcitation, FranchiMode, FranchiPhases, FranchiSpec,
+};

@@ -1,0 +1,58 @@
+//! What a `franchi` robot tells its neighbours each round. Fixed size: it depends on nothing
+//! but the constants below, so a robot's bandwidth is (its degree) × (this) × R.
+
+use serde::{Deserialize, Serialize};
+
+/// Velocity samples each message repeats, newest first: up to HISTORY − 1 consecutive lost
+/// messages cost no sample.
+pub const HISTORY: usize = 4;
+
+/// Inputs of the dynamic consensus, in order: mean contact velocity (2), mean ‖v_Ci − v̄‖² (1),
+/// mean ‖ẑ_i‖² (1), mean applied force (2), mean ẑ_i^⊥ᵀ f_i (1).
+pub const DYN: usize = 7;
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FranchiMsg {
+    /// Low byte of the sender's step of `v_hist[0]` (the receiver knows the step to within 255).
+    pub step_lo: u8,
+    /// The sender's measured contact velocity at steps step, step − 1, …
+    pub v_hist: [[f64; 2]; HISTORY],
+    pub degree: u32,
+    /// Centroid estimation state x_j (≈ z_j).
+    pub centroid: [f64; 2],
+    /// Dynamic consensus state.
+    pub dynamic: [f64; DYN],
+    /// Average consensus of the anchor's indicator (→ 1/n).
+    pub count: f64,
+}
+
+/// The full step a low byte refers to, for a receiver at step `now` (messages are never more
+/// than 255 steps old: the router's latency is bounded far below that).
+#[must_use]
+pub fn step_of(step_lo: u8, now: u64) -> Option<u64> {
+    let back = (now as u8).wrapping_sub(step_lo);
+    now.checked_sub(u64::from(back))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn size_is_fixed_and_steps_round_trip() {
+        let m = FranchiMsg {
+            step_lo: 200,
+            v_hist: [[1.0, -2.0]; HISTORY],
+            degree: 2,
+            centroid: [0.1, 0.2],
+            dynamic: [f64::MAX; DYN],
+            count: 0.5,
+        };
+        assert_eq!(crate::net::encoded_len(&m), 1 + 8 * 8 + 1 + 16 + 56 + 8);
+        for now in [0u64, 5, 255, 256, 1000, 70_000] {
+            for back in 0..5u64.min(now + 1) {
+                assert_eq!(step_of((now - back) as u8, now), Some(now - back));
+            }
+        }
+    }
+}

@@ -1,0 +1,251 @@
+//! Robot i's estimate of z_ij = p_Ci − p_Cj for one neighbour j, from the two contact
+//! velocities only (slides, "Kinematic part").
+//!
+//! Rigid body: ż_ij = v_Ci − v_Cj = ω z_ij^⊥, so the measured ż_ij^⊥/‖ż_ij‖ = ȳ_ij equals
+//! −sign(ω) z_ij/‖z_ij‖: the axis of z_ij, up to a sign that flips with ω. This tracker keeps
+//! the unit vector u_ij = z_ij/‖z_ij‖ itself, resolving the sign by continuity (the axis turns
+//! by ω dt ≪ π/2 per step), with an α-β tracker on its angle whose rate is ω. The first sign is
+//! the team's spin bit. The length d_ij = ‖z_ij‖ is the constant of
+//!
+//!   u̇_ij = d_ij⁻¹ ż_ij,
+//!
+//! (the slides' ż_ij = d_ij ẏ_ij with the sign resolved), fitted by filtered least squares
+//! ([`crate::blocks::filtered_lls`]) with y = u_ij and regressor ż_ij, and frozen when
+//! identification ends. Then ẑ_ij = d̂_ij u_ij.
+
+use crate::blocks::filtered_lls::ScalarLls;
+use crate::ids::RobotId;
+use crate::plant::convert::perp;
+use nalgebra::{Matrix2x1, Rotation2, Vector2};
+
+/// Velocity samples kept per neighbour (a ring indexed by step).
+pub const SLOTS: usize = 8;
+
+/// The α-β gains and gates shared by all pairs of a robot.
+#[derive(Debug, Clone, Copy)]
+pub struct PairGains {
+    pub alpha: f64,
+    pub beta: f64,
+    pub min_rel_speed_m_s: f64,
+    pub warmup_steps: u32,
+    pub spin_sign: f64,
+    pub dt_s: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct PairTracker {
+    pub neighbor: RobotId,
+    /// The neighbour's velocity samples: (step, v) by step % SLOTS.
+    samples: [(u64, [f64; 2]); SLOTS],
+    /// u_ij at step `at`, and its rate (= ω).
+    axis: Option<Vector2<f64>>,
+    /// The axis at the step before `at` (None after a gap).
+    prev_axis: Option<Vector2<f64>>,
+    prev_rel_vel: Option<Vector2<f64>>,
+    rate_rad_s: f64,
+    at: u64,
+    /// The latest relative velocity measured, at step `at` (None if that sample was missing).
+    rel_vel: Option<Vector2<f64>>,
+    excited_steps: u32,
+    lls: ScalarLls<2>,
+    d_m: Option<f64>,
+    /// Steps whose neighbour sample never arrived.
+    pub missing: u64,
+}
+
+impl PairTracker {
+    #[must_use]
+    pub fn new(neighbor: RobotId, lls: ScalarLls<2>) -> Self {
+        Self {
+            neighbor,
+            samples: [(u64::MAX, [0.0; 2]); SLOTS],
+            axis: None,
+            prev_axis: None,
+            prev_rel_vel: None,
+            rate_rad_s: 0.0,
+            at: 0,
+            rel_vel: None,
+            excited_steps: 0,
+            lls,
+            d_m: None,
+            missing: 0,
+        }
+    }
+
+    /// Stores a velocity sample of the neighbour (from any message; duplicates are harmless).
+    pub fn store(&mut self, step: u64, v: [f64; 2]) {
+        let slot = &mut self.samples[(step % SLOTS as u64) as usize];
+        if slot.0 == u64::MAX || slot.0 < step {
+            *slot = (step, v);
+        }
+    }
+
+    fn sample(&self, step: u64) -> Option<Vector2<f64>> {
+        let (s, v) = self.samples[(step % SLOTS as u64) as usize];
+        (s == step).then(|| Vector2::from(v))
+    }
+
+    /// Processes step `s` with this robot's own velocity of that step. `fit` says whether the
+    /// identification is still on (the sample then feeds the fit of d_ij).
+    pub fn process(&mut self, s: u64, v_own: &Vector2<f64>, fit: bool, g: &PairGains) {
+        let steps = if self.axis.is_some() {
+            s.saturating_sub(self.at).max(1)
+        } else {
+            1
+        };
+        let h = steps as f64 * g.dt_s;
+        self.at = s;
+        let Some(v_j) = self.sample(s) else {
+            self.missing += 1;
+            self.rel_vel = None;
+            if let Some(a) = self.axis {
+                self.axis = Some(Rotation2::new(self.rate_rad_s * h) * a);
+            }
+            // The fit's filters need every sample: restart them after a gap.
+            self.lls.restart();
+            self.prev_axis = None;
+            self.prev_rel_vel = None;
+            return;
+        };
+        let zdot = v_own - v_j;
+        self.rel_vel = Some(zdot);
+        let speed = zdot.norm();
+        let predicted = self.axis.map(|a| Rotation2::new(self.rate_rad_s * h) * a);
+        if speed >= g.min_rel_speed_m_s {
+            // ȳ_ij = ż^⊥/‖ż‖, and u_ij = ±ȳ_ij.
+            let y_bar = perp(&zdot) / speed;
+            match predicted {
+                None => {
+                    self.axis = Some(-g.spin_sign * y_bar);
+                    self.rate_rad_s = 0.0;
+                }
+                Some(p) => {
+                    let meas = if p.dot(&y_bar) >= 0.0 { y_bar } else { -y_bar };
+                    let residual = p.perp(&meas).atan2(p.dot(&meas));
+                    self.axis = Some(Rotation2::new(g.alpha * residual) * p);
+                    self.rate_rad_s += g.beta * residual / h;
+                }
+            }
+            self.excited_steps = self.excited_steps.saturating_add(1);
+        } else if let Some(p) = predicted {
+            // No direction in the sample; the rate still shows in ż along u^⊥ once d is known.
+            self.axis = Some(p);
+            if let Some(d) = self.d_m {
+                let w_meas = perp(&p).dot(&zdot) / d;
+                self.rate_rad_s += g.alpha * (w_meas - self.rate_rad_s);
+            }
+        }
+        // The fit takes u_{s−1} → u_s with the trapezoid (ż_{s−1} + ż_s)/2 as the rate over
+        // [t_{s−1}, t_s]: exact to second order in dt for a body whose ω changes through the
+        // step, where pairing u with one end's ż would be off by ω̇ dt / (2ω).
+        let prev = std::mem::replace(&mut self.prev_axis, self.axis);
+        let prev_rel = self.prev_rel_vel.replace(zdot);
+        if fit && self.excited_steps > g.warmup_steps {
+            if let (Some(u), Some(zdot_prev)) = (prev, prev_rel) {
+                let rate = 0.5 * (zdot_prev + zdot);
+                self.lls
+                    .update(&u, &Matrix2x1::from_column_slice(rate.as_slice()));
+                if let Some(theta) = self.lls.estimate() {
+                    if theta.x > 0.0 {
+                        self.d_m = Some(1.0 / theta.x);
+                    }
+                }
+            }
+        }
+    }
+
+    /// ẑ_ij at the last processed step, once its length is known.
+    #[must_use]
+    pub fn z_ij(&self) -> Option<Vector2<f64>> {
+        Some(self.axis? * self.d_m?)
+    }
+
+    /// ẑ_ij predicted `ahead_steps` after the last processed step.
+    #[must_use]
+    pub fn z_ij_ahead(&self, ahead_steps: u64, dt_s: f64) -> Option<Vector2<f64>> {
+        let z = self.z_ij()?;
+        Some(Rotation2::new(self.rate_rad_s * ahead_steps as f64 * dt_s) * z)
+    }
+
+    /// This pair's measurement of ω at the last processed step: the slides'
+    /// ω = −z_ijᵀ ż_ij^⊥ / ‖z_ij‖² (= z_ij^⊥ᵀ ż_ij / ‖z_ij‖²), as (numerator, denominator)
+    /// so that a robot can combine its pairs by least squares.
+    #[must_use]
+    pub fn omega_terms(&self) -> Option<(f64, f64)> {
+        let z = self.z_ij()?;
+        let zdot = self.rel_vel?;
+        Some((perp(&z).dot(&zdot), z.norm_squared()))
+    }
+
+    #[must_use]
+    pub fn rate_rad_s(&self) -> f64 {
+        self.rate_rad_s
+    }
+
+    #[must_use]
+    pub fn d_m(&self) -> Option<f64> {
+        self.d_m
+    }
+
+    #[must_use]
+    pub fn was_excited(&self) -> bool {
+        self.excited_steps > 0
+    }
+
+    #[must_use]
+    pub fn fit_information(&self) -> f64 {
+        self.lls.information()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gains(dt: f64) -> PairGains {
+        PairGains {
+            alpha: 1.0,
+            beta: 1.0,
+            min_rel_speed_m_s: 1e-3,
+            warmup_steps: 10,
+            spin_sign: 1.0,
+            dt_s: dt,
+        }
+    }
+
+    /// A rigid body spun up and then wobbling (ω ramping through each step), sampled: the
+    /// tracker recovers z_ij, its length and ω.
+    #[test]
+    fn recovers_the_relative_position_from_velocities() {
+        for dt in [0.01, 0.005] {
+            let g = gains(dt);
+            let lls = ScalarLls::<2>::new(2.0, dt, 1.0, 0.0).unwrap();
+            let mut p = PairTracker::new(1, lls);
+            let r_i = Vector2::new(0.4, 0.1);
+            let r_j = Vector2::new(-0.2, 0.3);
+            let (mut th, mut w) = (0.3f64, 0.2f64);
+            let mut worst = 0.0f64;
+            for k in 0..4000u64 {
+                let rot = Rotation2::new(th);
+                let v = |r: &Vector2<f64>| w * perp(&(rot * r));
+                p.store(k, v(&r_j).into());
+                p.process(k, &v(&r_i), true, &g);
+                if k > 2000 {
+                    let z = rot * (r_i - r_j);
+                    worst = worst.max((p.z_ij().unwrap() - z).norm());
+                    let (num, den) = p.omega_terms().unwrap();
+                    // ω = z^⊥ᵀż/‖z‖² inherits d̂'s relative error (≈ 1e-6).
+                    assert!((num / den - w).abs() < 1e-5 * w);
+                }
+                let t = (k + 1) as f64 * dt;
+                let w_next = 0.3 / (1.0 + 5.0 * (-1.5 * t).exp()) + 0.05 * t.sin();
+                // ω ramps through the step: the body turns by the trapezoid.
+                th += 0.5 * dt * (w + w_next);
+                w = w_next;
+            }
+            let d = (r_i - r_j).norm();
+            assert!((p.d_m().unwrap() - d).abs() < 1e-5 * d);
+            assert!(worst < 1e-5);
+        }
+    }
+}

@@ -1,0 +1,164 @@
+//! What a scenario says about the `franchi` algorithm: the mode, the phases and their
+//! excitation, the estimator gains and the tracking task. Every robot gets the same copy; it
+//! holds nothing about the load, the team or the graph.
+
+use serde::{Deserialize, Serialize};
+
+/// `ideal`: the partially decentralized law of the slides fed with the true values (the
+/// baseline). `estimated`: the same law fed with the robot's own estimates (fully
+/// decentralized).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FranchiMode {
+    #[default]
+    Estimated,
+    Ideal,
+}
+
+/// Durations of the identification phases, in order; tracking runs after the last one until
+/// the end of the run. See `docs/reproductions/franchi.md` for why this order.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FranchiPhases {
+    /// Spin the load up and learn the kinematics: z_ij, z_i, ω, n, Σ‖z_i‖².
+    pub spin_s: f64,
+    /// Apply f_i = k_z(t) z_i^⊥ (zero net force) and learn J⁻¹.
+    pub inertia_s: f64,
+    /// Apply a common rotating force (Σ f ≠ 0 while ω ≠ 0) and observe z_C.
+    pub observe_s: f64,
+    /// Keep that excitation and learn m⁻¹ (the observer keeps running).
+    pub mass_s: f64,
+}
+
+impl Default for FranchiPhases {
+    fn default() -> Self {
+        Self {
+            spin_s: 10.0,
+            inertia_s: 10.0,
+            observe_s: 15.0,
+            mass_s: 10.0,
+        }
+    }
+}
+
+impl FranchiPhases {
+    /// Time at which tracking starts.
+    #[must_use]
+    pub fn identification_s(&self) -> f64 {
+        self.spin_s + self.inertia_s + self.observe_s + self.mass_s
+    }
+}
+
+/// How the team excites the load during identification.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FranchiExcitation {
+    /// The one bit the team is told: +1 if the identification spin is counter-clockwise, −1 if
+    /// clockwise. Velocities alone cannot tell a load spinning at ω from the same load turned
+    /// by π spinning at −ω (every v_Ci is the same), so this bit fixes the sign of ω and of
+    /// every z.
+    pub spin_sign: f64,
+    /// Gain k_s (N·s/m) of the spin-up law f_i = k_s (1 − q/c²)(v_Ci − v̄), where v̄ is the
+    /// team's mean contact velocity and q the mean of ‖v_Ci − v̄‖².
+    pub spin_gain_n_s_m: f64,
+    /// c: the rms speed of the contact points about their centroid at which the spin settles
+    /// (then |ω| = c / √(Σ‖z_i‖²/n)).
+    pub spin_speed_m_s: f64,
+    /// Gain c (N·m·s/rad) of the spin hold τ_h = c (ω_ref − ω̂) that the team adds, through
+    /// zero-sum forces τ_h/Σ‖z_i‖² · z_i^⊥, after the spin phase (ω_ref: ω̂ when it ended). It
+    /// keeps ω away from 0 (and from locking onto the rotating force) while J, z_C and m are
+    /// learned; the torque is known to every robot, so the fits account for it.
+    pub spin_hold_n_m_s: f64,
+    /// Amplitude τ₀ of the torque k_z(t) Σ‖z_i‖² = τ₀ sin(2πt/T) of the inertia phase.
+    pub inertia_torque_n_m: f64,
+    pub inertia_period_s: f64,
+    /// Magnitude of the total force F (team sum) of the observe and mass phases, rotating in
+    /// the world frame: F (cos 2πt/T, sin 2πt/T); each robot applies F/n̂.
+    pub force_n: f64,
+    pub force_period_s: f64,
+}
+
+impl Default for FranchiExcitation {
+    fn default() -> Self {
+        Self {
+            spin_sign: 1.0,
+            spin_gain_n_s_m: 0.5,
+            spin_speed_m_s: 0.15,
+            spin_hold_n_m_s: 0.5,
+            inertia_torque_n_m: 0.05,
+            inertia_period_s: 4.0,
+            force_n: 1.0,
+            force_period_s: 5.0,
+        }
+    }
+}
+
+/// Estimator gains and thresholds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FranchiEstimator {
+    /// Filter gain k_f (1/s) of the filtered least squares (d_ij, J⁻¹, m⁻¹).
+    pub lls_k_f: f64,
+    /// A relative contact velocity ‖ż_ij‖ below this carries no usable direction (noise):
+    /// the axis of z_ij is then predicted, not measured.
+    pub min_rel_speed_m_s: f64,
+    /// Gain a ∈ (0, 1] of the α-β tracker of the axis of z_ij (1: trust each sample; smaller
+    /// averages noise). The rate gain is a²/(2 − a).
+    pub axis_gain: f64,
+    /// Seconds a pair must have been tracked before its samples feed the fit of d_ij (lets the
+    /// tracker's transient pass: "start the filters before the data you fit").
+    pub warmup_s: f64,
+    /// Gain k_e (1/s) of the z_C observer.
+    pub observer_k_e: f64,
+    /// Steps between a velocity sample and its use, at least the channel's delay: a robot pairs
+    /// its own velocity of step s with a neighbour's of the same step.
+    pub delay_steps: u32,
+}
+
+impl Default for FranchiEstimator {
+    fn default() -> Self {
+        Self {
+            lls_k_f: 2.0,
+            min_rel_speed_m_s: 0.01,
+            axis_gain: 1.0,
+            warmup_s: 1.0,
+            observer_k_e: 2.0,
+            delay_steps: 1,
+        }
+    }
+}
+
+/// The tracking task and the gains of the control law.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FranchiControl {
+    /// k_v (1/s) in u_C = v̇_C^d + k_v (v_C^d − v_C).
+    pub k_v: f64,
+    /// k_ω (1/s) in u_ω = ω̇^d + k_ω (ω^d − ω).
+    pub k_w: f64,
+    /// Desired velocity of the centre of mass, world frame.
+    pub v_des_m_s: [f64; 2],
+    pub omega_des_rad_s: f64,
+}
+
+impl Default for FranchiControl {
+    fn default() -> Self {
+        Self {
+            k_v: 1.0,
+            k_w: 1.0,
+            v_des_m_s: [0.2, 0.0],
+            omega_des_rad_s: 0.0,
+        }
+    }
+}
+
+/// The `franchi` algorithm's section of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct FranchiSpec {
+    pub mode: FranchiMode,
+    pub phases: FranchiPhases,
+    pub excitation: FranchiExcitation,
+    pub estimator: FranchiEstimator,
+    pub control: FranchiControl,
+}
