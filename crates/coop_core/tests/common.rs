@@ -67,3 +67,48 @@ pub fn consensus(n: usize, graph: GraphSpec, values: Option<Vec<f64>>, steps: u3
     s.duration_s = f64::from(steps) * s.dt_s;
     s
 }
+
+/// The unknown load of the franchi reproduction: m = 3 kg, J = 0.5 kg·m² about its centre of
+/// mass, n massless robots spread around a 0.5 m radius (angles and radii jittered so that no
+/// symmetry helps), the centre of mass 0.1 m from the contacts' centroid. The load starts with
+/// a small counter-clockwise spin (0.05 rad/s) for the spin-up to amplify.
+pub fn franchi(n: usize, sigma: f64, seed: u64) -> ScenarioSpec {
+    use coop_core::algorithms::franchi::FranchiSpec;
+    let pts: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let j = (i as f64 * 2.399_963).sin(); // golden-angle jitter, deterministic
+            let a = std::f64::consts::TAU * (i as f64 + 0.3 * j) / n as f64;
+            let r = 0.5 * (1.0 + 0.1 * (i as f64 * 1.7).cos());
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect();
+    let g = pts.iter().fold([0.0, 0.0], |s, p| {
+        [s[0] + p[0] / n as f64, s[1] + p[1] / n as f64]
+    });
+    let dir = 30f64.to_radians();
+    let mut s = berman(&[0.0, 90.0], 0.1, 0.0, 60.0);
+    s.name = "franchi".into();
+    s.payload = PayloadSpec {
+        shape: Shape::Disc { radius_m: 0.6 },
+        mass_kg: Some(3.0),
+        inertia_kg_m2: Some(0.5),
+        density_kg_m2: None,
+        // z_C = p_G − p_C has length 0.1 m.
+        com_offset_m: [g[0] - 0.1 * dir.cos(), g[1] - 0.1 * dir.sin()],
+    };
+    s.robots = pts
+        .iter()
+        .map(|p| RobotSpec {
+            attach_m: *p,
+            mass_kg: 0.0,
+        })
+        .collect();
+    s.graph = GraphSpec::Ring;
+    s.algorithm = AlgorithmSpec::Franchi(FranchiSpec::default());
+    s.rounds_per_step = 1;
+    s.noise.velocity_std_m_s = sigma;
+    s.initial.twist = [0.0, 0.0, 0.05];
+    s.duration_s = FranchiSpec::default().phases.identification_s() + 20.0;
+    s.seed = seed;
+    s
+}

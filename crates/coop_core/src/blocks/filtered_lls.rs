@@ -27,6 +27,9 @@ pub struct FilteredLls<const M: usize, const P: usize> {
     phi_f: SMatrix<f64, M, P>,
     info: SMatrix<f64, P, P>,
     rhs: SVector<f64, P>,
+    /// Samples after each (re)start that only run the filters (see `with_burn_in`).
+    burn_in: u32,
+    since_start: u32,
 }
 
 /// A scalar parameter with a vector measurement: ẏ = θ u (e.g. v̇ = m⁻¹ f).
@@ -52,7 +55,25 @@ impl<const M: usize, const P: usize> FilteredLls<M, P> {
             phi_f: SMatrix::zeros(),
             info: SMatrix::zeros(),
             rhs: SVector::zeros(),
+            burn_in: 0,
+            since_start: 0,
         })
+    }
+
+    /// Runs the filters for `samples` after every (re)start before fitting. The filters start
+    /// at y_f = y₀, so the first sample's noise sits in every later k_f (y − y_f) until it
+    /// decays as (1 − k_f dt)ᵏ: with noisy y that is a bias of θ of the order of the noise over
+    /// the signal's range, not a variance. A burn-in of 5/(k_f dt) samples leaves e⁻⁵ of it.
+    #[must_use]
+    pub fn with_burn_in(mut self, samples: u32) -> Self {
+        self.burn_in = samples;
+        self
+    }
+
+    /// The burn-in that leaves e⁻⁵ of the initial sample's noise.
+    #[must_use]
+    pub fn settling_samples(&self) -> u32 {
+        (5.0 / self.alpha).ceil() as u32
     }
 
     /// Feeds sample k: the measurement y_k and the regressor Φ_k that acts over [t_k, t_{k+1}).
@@ -62,12 +83,16 @@ impl<const M: usize, const P: usize> FilteredLls<M, P> {
         let Some(y_f) = self.y_f.as_mut() else {
             self.y_f = Some(*y);
             self.phi_f += self.alpha * (phi - self.phi_f);
+            self.since_start = 0;
             return;
         };
-        // Identity at this sample, from the filter states before they take in (y_k, Φ_k).
-        let lhs = self.k_f * (y - *y_f);
-        self.info = self.forgetting * self.info + self.phi_f.transpose() * self.phi_f;
-        self.rhs = self.forgetting * self.rhs + self.phi_f.transpose() * lhs;
+        self.since_start = self.since_start.saturating_add(1);
+        if self.since_start > self.burn_in {
+            // Identity at this sample, from the filter states before they take in (y_k, Φ_k).
+            let lhs = self.k_f * (y - *y_f);
+            self.info = self.forgetting * self.info + self.phi_f.transpose() * self.phi_f;
+            self.rhs = self.forgetting * self.rhs + self.phi_f.transpose() * lhs;
+        }
         *y_f += self.alpha * (y - *y_f);
         self.phi_f += self.alpha * (phi - self.phi_f);
     }

@@ -7,4 +7,5 @@ pub mod dynamic_consensus;
 pub mod filtered_lls;
 pub mod lowpass;
 pub mod pi_consensus;
+pub mod push_sum;
 pub mod zc_observer;

@@ -336,12 +336,14 @@ fn validate_franchi(f: &FranchiSpec, s: &ScenarioSpec) -> R {
         &format!("{a}.estimator.min_rel_speed_m_s"),
         e.min_rel_speed_m_s,
     )?;
-    positive(&format!("{a}.estimator.axis_gain"), e.axis_gain)?;
-    if e.axis_gain > 1.0 {
-        return err(
-            format!("{a}.estimator.axis_gain"),
-            format!("must be in (0, 1], got {}", e.axis_gain),
-        );
+    for (name, g) in [("axis_gain", e.axis_gain), ("omega_gain", e.omega_gain)] {
+        positive(&format!("{a}.estimator.{name}"), g)?;
+        if g > 1.0 {
+            return err(
+                format!("{a}.estimator.{name}"),
+                format!("must be in (0, 1], got {g}"),
+            );
+        }
     }
     non_negative(&format!("{a}.estimator.warmup_s"), e.warmup_s)?;
     positive(&format!("{a}.estimator.observer_k_e"), e.observer_k_e)?;

@@ -6,13 +6,13 @@
 //! - `sense`: store v_Ci(k); set the dynamic-consensus inputs (own velocity, own applied force
 //!   of step k − 1, own ‖ẑ_i‖² and ẑ_i^⊥ᵀ f_i).
 //! - `exchange` (R rounds): file neighbours' velocity samples; one iteration each of centroid
-//!   estimation, dynamic consensus and the count consensus; broadcast.
+//!   estimation and of the push-sum averages (which include the count); broadcast.
 //! - `act`: process the kinematics of step s = k − D (D = `delay_steps`, so that the
 //!   neighbours' samples of step s have arrived): z_ij and ω̂(s); then the dynamic part at s:
 //!   the J⁻¹ fit, the z_C observer, the m⁻¹ fit; then predict every estimate to step k and
 //!   apply the force of the current phase.
 
-use super::control::{Knowledge, hold_torque_n_m, spin_force, tracking_force};
+use super::control::{Knowledge, hold_torque_n_m, references, spin_force, tracking_force};
 use super::msg::{DYN, FranchiMsg, HISTORY, step_of};
 use super::pair::{PairGains, PairTracker, SLOTS};
 use super::phase::{Phase, common_force_n, inertia_torque_n_m};
@@ -20,9 +20,8 @@ use super::probes::{PROBES, ProbeRow, valid};
 use super::spec::FranchiSpec;
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
 use crate::blocks::centroid::{CentroidEstimator, CentroidMsg};
-use crate::blocks::consensus::{ConsensusMsg, MetropolisAverager};
-use crate::blocks::dynamic_consensus::{DynamicAverage, DynamicMsg};
 use crate::blocks::filtered_lls::ScalarLls;
+use crate::blocks::push_sum::{PushSum, PushSumTotals};
 use crate::blocks::zc_observer::ZcObserver;
 use crate::net::{Inbox, Outbox};
 use crate::plant::convert::perp;
@@ -30,6 +29,68 @@ use nalgebra::{Matrix1, Matrix2x1, Rotation2, SVector, Vector1, Vector2};
 
 /// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
 pub const MIN_OBSERVABILITY: f64 = 1e-2;
+
+/// An α-β tracker of a scalar that changes at a slowly varying rate: with gain a = 1 it returns
+/// each measurement; smaller a averages noise while following a constant rate without lag
+/// (rate gain a²/(2 − a), the critically damped choice).
+#[derive(Debug, Clone, Copy)]
+struct AlphaBeta {
+    a: f64,
+    b: f64,
+    dt_s: f64,
+    x: Option<(f64, f64)>,
+}
+
+impl AlphaBeta {
+    fn new(a: f64, dt_s: f64) -> Self {
+        Self {
+            a,
+            b: a * a / (2.0 - a),
+            dt_s,
+            x: None,
+        }
+    }
+
+    fn rate(&self) -> f64 {
+        self.x.map_or(0.0, |(_, v)| v)
+    }
+
+    fn update(&mut self, z: f64) -> f64 {
+        let (x, v) = match self.x {
+            None => (z, 0.0),
+            Some((x, v)) => {
+                let pred = x + v * self.dt_s;
+                let r = z - pred;
+                (pred + self.a * r, v + self.b * r / self.dt_s)
+            }
+        };
+        self.x = Some((x, v));
+        x
+    }
+}
+
+/// How far the body turns between two steps, from ω̂ at step `at` and its rate: the trapezoid
+/// of ω extrapolated linearly. Every rotation of an estimate to another instant goes through
+/// here, so all of a robot's estimates move together.
+#[derive(Debug, Clone, Copy)]
+struct Turner {
+    omega: Option<f64>,
+    rate: f64,
+    at: Option<u64>,
+    dt_s: f64,
+}
+
+impl Turner {
+    /// The angle from step `from` to step `to` (either order).
+    fn turn(&self, from: u64, to: u64) -> f64 {
+        let (Some(w), Some(s)) = (self.omega, self.at) else {
+            return 0.0;
+        };
+        let t = |k: u64| (k as f64 - s as f64) * self.dt_s;
+        let (a, b) = (t(from), t(to));
+        (b - a) * (w + 0.5 * self.rate * (a + b))
+    }
+}
 
 fn ring_get<T: Copy>(ring: &[(u64, T); SLOTS], step: u64) -> Option<T> {
     let (s, v) = ring[(step % SLOTS as u64) as usize];
@@ -56,6 +117,9 @@ pub struct FranchiAgent {
     /// Σ c ẑ_i^⊥ = 0 and Σ ẑ_i^⊥ᵀ c ẑ_i^⊥ = c Σ‖ẑ_i‖², the torque in `torque_cmd`), and the
     /// ẑ_i it used.
     zero_sum_force: Vector2<f64>,
+    /// Its common part (the same vector at every robot under the identification laws; this
+    /// robot's m̂/n̂ u_C while tracking): the reference of η's summand.
+    common_force: Vector2<f64>,
     z_i_used: Vector2<f64>,
     own_v: [(u64, Vector2<f64>); SLOTS],
     /// Team averages of step k's inputs, as they stood after each step's rounds.
@@ -64,10 +128,16 @@ pub struct FranchiAgent {
     centroid: CentroidEstimator,
     /// Centroid states sent before this step are ignored (see `restart_centroid`).
     centroid_epoch: u64,
-    dynamic: Option<DynamicAverage<DYN>>,
-    count: MetropolisAverager,
+    /// Team averages by push-sum with running sums (drop- and latency-proof); the last input
+    /// is the anchor's indicator, whose average is 1/n.
+    dynamic: Option<PushSum<DYN>>,
+    anchor: bool,
     /// ω̂ at step `s_done`, the last step whose kinematics were processed.
     omega: Option<f64>,
+    omega_filter: AlphaBeta,
+    /// This step's unfiltered least-squares ω: the J⁻¹ fit takes it (its noise is harmless
+    /// there, a filter's lag is not).
+    omega_raw: Option<f64>,
     /// ω̂ of the step before `s_done`.
     omega_prev: Option<f64>,
     s_done: Option<u64>,
@@ -99,7 +169,17 @@ impl FranchiAgent {
         let e = &spec.estimator;
         let x = &spec.excitation;
         let dt = ctx.dt_s;
-        let lls2 = || ScalarLls::<2>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt");
+        // Every fit burns in its filters first: the measurements are noisy.
+        let lls2 = || {
+            let f = ScalarLls::<2>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt");
+            let b = f.settling_samples();
+            f.with_burn_in(b)
+        };
+        let lls1 = || {
+            let f = ScalarLls::<1>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt");
+            let b = f.settling_samples();
+            f.with_burn_in(b)
+        };
         let alpha = e.axis_gain;
         let degree = ctx.neighbors.len() as u32;
         Self {
@@ -118,12 +198,17 @@ impl FranchiAgent {
             pairs: ctx
                 .neighbors
                 .iter()
-                .map(|&j| PairTracker::new(j, lls2()))
+                .map(|&j| {
+                    let fit = ScalarLls::<1>::new(e.pair_k_f, dt, 1.0, 0.0).expect("validated");
+                    let b = fit.settling_samples();
+                    PairTracker::new(j, fit.with_burn_in(b))
+                })
                 .collect(),
             k: 0,
             v_now: Vector2::zeros(),
             f_prev: Vector2::zeros(),
             zero_sum_force: Vector2::zeros(),
+            common_force: Vector2::zeros(),
             z_i_used: Vector2::zeros(),
             own_v: [(u64::MAX, Vector2::zeros()); SLOTS],
             force_avg: [(u64::MAX, [0.0; 3]); SLOTS],
@@ -131,16 +216,17 @@ impl FranchiAgent {
             centroid: CentroidEstimator::new(degree),
             centroid_epoch: 0,
             dynamic: None,
-            // The anchor is robot 0 by convention: a fact of its own id, not of the team.
-            count: MetropolisAverager::new(if ctx.id == 0 { 1.0 } else { 0.0 }, degree),
+            anchor: ctx.id == 0,
             omega: None,
+            omega_filter: AlphaBeta::new(e.omega_gain, dt),
+            omega_raw: None,
             omega_prev: None,
             s_done: None,
             n_hat: None,
             s_hat: None,
             omega_ref: None,
             torque_cmd: [(u64::MAX, 0.0); SLOTS],
-            j_lls: ScalarLls::<1>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt"),
+            j_lls: lls1(),
             j_inv: None,
             observer: ZcObserver::new(e.observer_k_e, [0.0, 0.0]),
             observer_steps: 0,
@@ -159,7 +245,7 @@ impl FranchiAgent {
     }
 
     fn mean(&self) -> SVector<f64, DYN> {
-        self.dynamic.map_or(self.r, |d| d.estimate())
+        self.dynamic.as_ref().map_or(self.r, PushSum::estimate)
     }
 
     /// Kinematics of step s: every pair, then the slides' ω = z_ij^⊥ᵀ ż_ij / ‖z_ij‖² combined
@@ -188,15 +274,32 @@ impl FranchiAgent {
                 }
             }
         }
-        self.omega_prev = self.omega;
-        self.omega = if den > 0.0 {
+        let measured = if den > 0.0 {
             Some(num / den)
         } else if count > 0 && fit {
             Some(raw / count as f64)
         } else {
-            self.omega
+            None
         };
+        self.omega_prev = self.omega;
+        self.omega_raw = measured;
+        if let Some(m) = measured {
+            self.omega = Some(self.omega_filter.update(m));
+        }
         self.s_done = Some(s);
+    }
+
+    fn turner(&self) -> Turner {
+        Turner {
+            omega: self.omega,
+            rate: self.omega_filter.rate(),
+            at: self.s_done,
+            dt_s: self.dt_s,
+        }
+    }
+
+    fn turn(&self, from: u64, to: u64) -> f64 {
+        self.turner().turn(from, to)
     }
 
     /// z_C at step s: the observer while identifying; afterwards the frozen body-frame value
@@ -217,9 +320,11 @@ impl FranchiAgent {
             return;
         };
         let _ = t_in;
-        if let (Phase::Inertia, Some(tau)) = (phase, ring_get(&self.torque_cmd, s)) {
+        if let (Phase::Inertia, Some(tau), Some(w_raw)) =
+            (phase, ring_get(&self.torque_cmd, s), self.omega_raw)
+        {
             // ω̇ = J⁻¹ τ, τ = k_z Σ‖z_i‖² the torque the team applied over [t_s, t_s+1).
-            self.j_lls.update(&Vector1::new(w), &Matrix1::new(tau));
+            self.j_lls.update(&Vector1::new(w_raw), &Matrix1::new(tau));
             self.j_inv = self.j_lls.estimate().map(|t| t.x).filter(|t| *t > 0.0);
         }
         let (prev_phase, _) = self.phase(s.saturating_sub(1));
@@ -258,8 +363,7 @@ impl FranchiAgent {
                 ring_get(&self.own_v, s),
             ) {
                 // v_C = v_Ci − ω (z_i + z_C)^⊥, then v̇_C = m⁻¹ n f_mean.
-                let back = (self.k - s) as f64 * self.dt_s;
-                let z_i = Rotation2::new(-w * back) * self.centroid.estimate();
+                let z_i = Rotation2::new(self.turn(self.k, s)) * self.centroid.estimate();
                 let v_c = v - w * perp(&(z_i + zc));
                 let phi = Matrix2x1::new(n * avg[0], n * avg[1]);
                 self.m_lls.update(&v_c, &phi);
@@ -274,16 +378,9 @@ impl FranchiAgent {
             return;
         }
         let mean = self.mean();
-        let c = self.count.value;
+        let c = mean[7];
         if c > 0.0 && self.pairs.iter().all(|p| p.d_m().is_some()) {
             let n = 1.0 / c;
-            if std::env::var("DBG").is_ok() {
-                eprintln!(
-                    "DBG d {:?} x {:?}",
-                    self.pairs.iter().map(|p| p.d_m()).collect::<Vec<_>>(),
-                    self.centroid.estimate()
-                );
-            }
             self.n_hat = Some(n);
             self.s_hat = Some(n * mean[3]);
             self.omega_ref = self.omega;
@@ -304,9 +401,8 @@ impl FranchiAgent {
     /// Everything the law needs, predicted to the current step; `None` while any is unknown.
     fn knowledge(&self) -> Option<Knowledge> {
         let w = self.omega?;
-        let ahead = (self.k - self.s_done?) as f64 * self.dt_s;
         let z_i = self.centroid.estimate();
-        let z_c = Rotation2::new(w * ahead) * self.zc_at_s?;
+        let z_c = Rotation2::new(self.turn(self.s_done?, self.k)) * self.zc_at_s?;
         Some(Knowledge {
             mass_kg: 1.0 / self.m_inv?,
             inertia_kg_m2: 1.0 / self.j_inv?,
@@ -323,6 +419,7 @@ impl FranchiAgent {
         let (phase, t_in) = self.phase(self.k);
         let x = self.spec.excitation;
         self.zero_sum_force = Vector2::zeros();
+        self.common_force = Vector2::zeros();
         self.z_i_used = self.centroid.estimate();
         ring_put(&mut self.torque_cmd, self.k, 0.0);
         match phase {
@@ -339,16 +436,23 @@ impl FranchiAgent {
             Phase::Inertia | Phase::Observe | Phase::Mass => {
                 let s = self.s_hat?;
                 let hold = hold_torque_n_m(x.spin_hold_n_m_s, self.omega_ref?, self.omega?);
+                // No hold while J is fitted: it would feed ω̂'s noise into the regressor.
                 let (tau, common) = if phase == Phase::Inertia {
-                    (inertia_torque_n_m(&x, t_in) + hold, Vector2::zeros())
+                    (inertia_torque_n_m(&x, t_in), Vector2::zeros())
                 } else {
                     (hold, common_force_n(&x, t_in) / self.n_hat?)
                 };
                 ring_put(&mut self.torque_cmd, self.k, tau);
                 self.zero_sum_force = tau / s * perp(&self.z_i_used);
+                self.common_force = common;
                 Some(common + self.zero_sum_force)
             }
-            Phase::Track => Some(tracking_force(&self.spec.control, &self.knowledge()?)),
+            Phase::Track => {
+                let k = self.knowledge()?;
+                let f = tracking_force(&self.spec.control, &k);
+                self.common_force = k.mass_kg / k.n * references(&self.spec.control, &k).0;
+                Some(f)
+            }
         }
     }
 
@@ -373,11 +477,8 @@ impl FranchiAgent {
                 bits |= b;
             }
         }
-        let ahead = self.s_done.map_or(0.0, |s| (self.k - s) as f64 * self.dt_s);
-        let z_c = self
-            .zc_at_s
-            .zip(w)
-            .map_or(nan2, |(z, w)| Rotation2::new(w * ahead) * z);
+        let turn = self.s_done.map_or(0.0, |s| self.turn(s, self.k));
+        let z_c = self.zc_at_s.map_or(nan2, |z| Rotation2::new(turn) * z);
         self.out = ProbeRow {
             phase: phase as u8 as f64,
             omega: w.unwrap_or(f64::NAN),
@@ -424,12 +525,17 @@ impl Agent for FranchiAgent {
             z_i.norm_squared(),
             f_rest.x,
             f_rest.y,
-            // η's summand in the slides' form z_i^⊥ᵀ (f_i − f_mean): the same sum (Σ z_i^⊥ = 0)
-            // but far less disagreement between robots when they apply a common force.
-            perp(&self.z_i_used).dot(&(f_rest - Vector2::new(mean[4], mean[5]))),
+            // η's summand z_i^⊥ᵀ (f_i − f_mean) of the slides, with the robot's own common part
+            // standing in for f_mean: the same team sum (Σ z_i^⊥ = 0), and zero at every robot
+            // when the robots apply a common force plus a known zero-sum part, so the dynamic
+            // consensus has no disagreement to lag behind even while that force turns.
+            perp(&self.z_i_used).dot(&(f_rest - self.common_force)),
+            // The anchor is robot 0 by convention: a fact of its own id, not of the team.
+            if self.anchor { 1.0 } else { 0.0 },
         ]);
-        if self.dynamic.is_none() {
-            self.dynamic = Some(DynamicAverage::new(self.r, self.degree));
+        match self.dynamic.as_mut() {
+            None => self.dynamic = Some(PushSum::new(self.r, self.pairs.len())),
+            Some(d) => d.input(&self.r),
         }
     }
 
@@ -439,51 +545,50 @@ impl Agent for FranchiAgent {
         inbox: &Inbox<'_, FranchiMsg>,
         out: &mut Outbox<'_, FranchiMsg>,
     ) {
-        let ahead_base = self.s_done;
+        let turner = self.turner();
+        let turns = |a: u64, b: u64| turner.turn(a, b);
         let mut centroid_in = Vec::with_capacity(self.pairs.len());
+        let mut totals_in = Vec::with_capacity(self.pairs.len());
         for (j, m) in inbox.iter() {
             let Ok(idx) = self.pairs.binary_search_by_key(&j, |p| p.neighbor) else {
                 continue;
             };
+            totals_in.push((
+                idx,
+                PushSumTotals {
+                    sigma: SVector::from(m.sigma),
+                    tau: m.tau,
+                },
+            ));
             let pair = &mut self.pairs[idx];
-            if let Some(step) = step_of(m.step_lo, self.k) {
-                for (h, v) in m.v_hist.iter().enumerate() {
-                    if let Some(s) = step.checked_sub(h as u64) {
-                        pair.store(s, *v);
-                    }
+            let Some(sent) = step_of(m.step_lo, self.k) else {
+                continue;
+            };
+            for (h, v) in m.v_hist.iter().enumerate() {
+                if let Some(s) = sent.checked_sub(h as u64) {
+                    pair.store(s, *v);
                 }
             }
-            let sent = step_of(m.step_lo, self.k).unwrap_or(0);
             if sent < self.centroid_epoch {
                 continue;
             }
-            if let Some(z) = ahead_base.and_then(|s| pair.z_ij_ahead(self.k - s, self.dt_s)) {
-                // x_j was sent `age` steps ago; the body has turned since.
-                let age = self.k - sent;
-                let turn = self.omega.unwrap_or(0.0) * age as f64 * self.dt_s;
+            if let (Some(z), Some(_)) = (pair.z_ij(), self.s_done) {
+                // ẑ_ij is of step `pair.at`, x_j of step `sent`: turn both to now.
+                let now = |x: Vector2<f64>, from: u64| Rotation2::new(turns(from, self.k)) * x;
                 centroid_in.push((
                     CentroidMsg {
-                        x: (Rotation2::new(turn) * Vector2::from(m.centroid)).into(),
+                        x: now(Vector2::from(m.centroid), sent).into(),
                         degree: m.degree,
                     },
-                    z,
+                    now(z, pair.at()),
                 ));
             }
         }
         self.centroid.update(centroid_in);
-        if let Some(d) = self.dynamic.as_mut() {
-            d.update(
-                inbox.iter().map(|(_, m)| DynamicMsg {
-                    x: m.dynamic,
-                    degree: m.degree,
-                }),
-                &self.r,
-            );
-        }
-        self.count.update(inbox.iter().map(|(_, m)| ConsensusMsg {
-            value: m.count,
-            degree: m.degree,
-        }));
+        let totals = self.dynamic.as_mut().map(|d| {
+            d.receive(totals_in);
+            d.share()
+        });
         let mut v_hist = [[f64::NAN; 2]; HISTORY];
         for (h, slot) in v_hist.iter_mut().enumerate() {
             if let Some(v) = self
@@ -494,13 +599,17 @@ impl Agent for FranchiAgent {
                 *slot = v.into();
             }
         }
+        let totals = totals.unwrap_or(PushSumTotals {
+            sigma: SVector::zeros(),
+            tau: 0.0,
+        });
         out.broadcast(&FranchiMsg {
             step_lo: self.k as u8,
             v_hist,
             degree: self.degree,
             centroid: self.centroid.estimate().into(),
-            dynamic: self.mean().into(),
-            count: self.count.value,
+            sigma: totals.sigma.into(),
+            tau: totals.tau,
         });
     }
 
@@ -529,10 +638,9 @@ impl Agent for FranchiAgent {
             }
         }
         self.fill_probes();
-        // Predict the centroid estimate to the next step: the body turns by ω dt.
-        if let Some(w) = self.omega {
-            self.centroid.rotate(w * self.dt_s);
-        }
+        // Predict the centroid estimate to the next step, as the body turns.
+        let turn = self.turn(self.k, self.k + 1);
+        self.centroid.rotate(turn);
         f.map_or(Command::Idle, Command::Force)
     }
 
@@ -581,6 +689,8 @@ impl Agent for FranchiAgent {
     }
 
     fn state_bytes(&self) -> usize {
-        std::mem::size_of_val(self) + self.pairs.capacity() * std::mem::size_of::<PairTracker>()
+        std::mem::size_of_val(self)
+            + self.pairs.capacity() * std::mem::size_of::<PairTracker>()
+            + self.dynamic.as_ref().map_or(0, PushSum::heap_bytes)
     }
 }

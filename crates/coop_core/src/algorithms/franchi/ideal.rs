@@ -76,10 +76,7 @@ impl Agent for FranchiIdealAgent {
                 let w_ref = *self.omega_ref.get_or_insert(o.omega_rad_s);
                 let hold = hold_torque_n_m(x.spin_hold_n_m_s, w_ref, o.omega_rad_s);
                 let (tau, common) = if phase == Phase::Inertia {
-                    (
-                        inertia_torque_n_m(x, t_in) + hold,
-                        nalgebra::Vector2::zeros(),
-                    )
+                    (inertia_torque_n_m(x, t_in), nalgebra::Vector2::zeros())
                 } else {
                     (hold, common_force_n(x, t_in) / n)
                 };

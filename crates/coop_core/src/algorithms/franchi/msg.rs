@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 /// messages cost no sample.
 pub const HISTORY: usize = 4;
 
-/// Inputs of the dynamic consensus, in order: mean contact velocity (2), mean ‖v_Ci − v̄‖² (1),
-/// mean ‖ẑ_i‖² (1), mean applied force (2), mean ẑ_i^⊥ᵀ f_i (1).
-pub const DYN: usize = 7;
+/// Inputs of the team averages, in order: contact velocity (2), ‖v_Ci − v̄‖² (1), ‖ẑ_i‖² (1),
+/// applied force less its known zero-sum part (2), η's summand (1), the anchor's indicator (1).
+pub const DYN: usize = 8;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FranchiMsg {
@@ -20,10 +20,9 @@ pub struct FranchiMsg {
     pub degree: u32,
     /// Centroid estimation state x_j (≈ z_j).
     pub centroid: [f64; 2],
-    /// Dynamic consensus state.
-    pub dynamic: [f64; DYN],
-    /// Average consensus of the anchor's indicator (→ 1/n).
-    pub count: f64,
+    /// Push-sum running totals of the team averages (σ, and τ for the weights).
+    pub sigma: [f64; DYN],
+    pub tau: f64,
 }
 
 /// The full step a low byte refers to, for a receiver at step `now` (messages are never more
@@ -45,10 +44,13 @@ mod tests {
             v_hist: [[1.0, -2.0]; HISTORY],
             degree: 2,
             centroid: [0.1, 0.2],
-            dynamic: [f64::MAX; DYN],
-            count: 0.5,
+            sigma: [f64::MAX; DYN],
+            tau: 0.5,
         };
-        assert_eq!(crate::net::encoded_len(&m), 1 + 8 * 8 + 1 + 16 + 56 + 8);
+        assert_eq!(
+            crate::net::encoded_len(&m),
+            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8
+        );
         for now in [0u64, 5, 255, 256, 1000, 70_000] {
             for back in 0..5u64.min(now + 1) {
                 assert_eq!(step_of((now - back) as u8, now), Some(now - back));

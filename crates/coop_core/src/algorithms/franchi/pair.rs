@@ -16,10 +16,13 @@
 use crate::blocks::filtered_lls::ScalarLls;
 use crate::ids::RobotId;
 use crate::plant::convert::perp;
-use nalgebra::{Matrix2x1, Rotation2, Vector2};
+use nalgebra::{Matrix1, Vector1, Vector2};
 
 /// Velocity samples kept per neighbour (a ring indexed by step).
 pub const SLOTS: usize = 8;
+
+/// Consecutive samples above the gate before the first axis is taken.
+pub const ACQUIRE: u32 = 20;
 
 /// The α-β gains and gates shared by all pairs of a robot.
 #[derive(Debug, Clone, Copy)]
@@ -39,15 +42,19 @@ pub struct PairTracker {
     samples: [(u64, [f64; 2]); SLOTS],
     /// u_ij at step `at`, and its rate (= ω).
     axis: Option<Vector2<f64>>,
-    /// The axis at the step before `at` (None after a gap).
-    prev_axis: Option<Vector2<f64>>,
-    prev_rel_vel: Option<Vector2<f64>>,
+    /// Its angle, unwrapped (the tracker's state).
+    angle_rad: f64,
+    /// The fit's sample of the step before `at` (None after a gap).
+    prev_angle: Option<f64>,
+    prev_tangential: Option<f64>,
     rate_rad_s: f64,
     at: u64,
     /// The latest relative velocity measured, at step `at` (None if that sample was missing).
     rel_vel: Option<Vector2<f64>>,
     excited_steps: u32,
-    lls: ScalarLls<2>,
+    /// Consecutive samples with ‖ż‖ above the gate.
+    above: u32,
+    lls: ScalarLls<1>,
     d_m: Option<f64>,
     /// Steps whose neighbour sample never arrived.
     pub missing: u64,
@@ -55,17 +62,19 @@ pub struct PairTracker {
 
 impl PairTracker {
     #[must_use]
-    pub fn new(neighbor: RobotId, lls: ScalarLls<2>) -> Self {
+    pub fn new(neighbor: RobotId, lls: ScalarLls<1>) -> Self {
         Self {
             neighbor,
             samples: [(u64::MAX, [0.0; 2]); SLOTS],
             axis: None,
-            prev_axis: None,
-            prev_rel_vel: None,
+            angle_rad: 0.0,
+            prev_angle: None,
+            prev_tangential: None,
             rate_rad_s: 0.0,
             at: 0,
             rel_vel: None,
             excited_steps: 0,
+            above: 0,
             lls,
             d_m: None,
             missing: 0,
@@ -98,53 +107,74 @@ impl PairTracker {
         let Some(v_j) = self.sample(s) else {
             self.missing += 1;
             self.rel_vel = None;
-            if let Some(a) = self.axis {
-                self.axis = Some(Rotation2::new(self.rate_rad_s * h) * a);
+            if self.axis.is_some() {
+                self.angle_rad += self.rate_rad_s * h;
+                self.axis = Some(Vector2::new(self.angle_rad.cos(), self.angle_rad.sin()));
             }
             // The fit's filters need every sample: restart them after a gap.
             self.lls.restart();
-            self.prev_axis = None;
-            self.prev_rel_vel = None;
+            self.prev_angle = None;
+            self.prev_tangential = None;
             return;
         };
         let zdot = v_own - v_j;
         self.rel_vel = Some(zdot);
         let speed = zdot.norm();
-        let predicted = self.axis.map(|a| Rotation2::new(self.rate_rad_s * h) * a);
-        if speed >= g.min_rel_speed_m_s {
+        let predicted = self.axis.map(|_| self.angle_rad + self.rate_rad_s * h);
+        // The measured (unwrapped) angle of u_ij this step, when the sample has a direction.
+        let mut measured = None;
+        // A direction is trusted only after ACQUIRE consecutive samples above the gate: one
+        // noise spike over the gate would otherwise start the tracker on a random axis.
+        self.above = if speed >= g.min_rel_speed_m_s {
+            self.above.saturating_add(1)
+        } else {
+            0
+        };
+        if speed >= g.min_rel_speed_m_s && (predicted.is_some() || self.above >= ACQUIRE) {
             // ȳ_ij = ż^⊥/‖ż‖, and u_ij = ±ȳ_ij.
             let y_bar = perp(&zdot) / speed;
             match predicted {
                 None => {
-                    self.axis = Some(-g.spin_sign * y_bar);
+                    let u = -g.spin_sign * y_bar;
+                    self.angle_rad = u.y.atan2(u.x);
                     self.rate_rad_s = 0.0;
+                    measured = Some(self.angle_rad);
                 }
-                Some(p) => {
+                Some(a) => {
+                    let p = Vector2::new(a.cos(), a.sin());
                     let meas = if p.dot(&y_bar) >= 0.0 { y_bar } else { -y_bar };
                     let residual = p.perp(&meas).atan2(p.dot(&meas));
-                    self.axis = Some(Rotation2::new(g.alpha * residual) * p);
+                    measured = Some(a + residual);
+                    self.angle_rad = a + g.alpha * residual;
                     self.rate_rad_s += g.beta * residual / h;
                 }
             }
             self.excited_steps = self.excited_steps.saturating_add(1);
-        } else if let Some(p) = predicted {
+        } else if let Some(a) = predicted {
             // No direction in the sample; the rate still shows in ż along u^⊥ once d is known.
-            self.axis = Some(p);
+            self.angle_rad = a;
             if let Some(d) = self.d_m {
-                let w_meas = perp(&p).dot(&zdot) / d;
-                self.rate_rad_s += g.alpha * (w_meas - self.rate_rad_s);
+                let u_perp = Vector2::new(-a.sin(), a.cos());
+                // Taken as is: a low-passed rate would keep turning the axis after the body
+                // stopped.
+                self.rate_rad_s = u_perp.dot(&zdot) / d;
             }
         }
-        // The fit takes u_{s−1} → u_s with the trapezoid (ż_{s−1} + ż_s)/2 as the rate over
-        // [t_{s−1}, t_s]: exact to second order in dt for a body whose ω changes through the
-        // step, where pairing u with one end's ż would be off by ω̇ dt / (2ω).
-        let prev = std::mem::replace(&mut self.prev_axis, self.axis);
-        let prev_rel = self.prev_rel_vel.replace(zdot);
+        if predicted.is_some() || measured.is_some() {
+            self.axis = Some(Vector2::new(self.angle_rad.cos(), self.angle_rad.sin()));
+        }
+        // The fit: the axis angle φ_ij turns at ω = ż_ij·u_ij^⊥ / d_ij (the slides' ż = d ẏ,
+        // projected on the tangent, where the noise of the unit vector ȳ does not enter), so
+        // y = φ_ij (measured, unwrapped) and regressor ż·u^⊥ give θ = 1/d_ij. The trapezoid of
+        // the regressor over [t_{s−1}, t_s] keeps the identity exact to second order in dt
+        // while ω changes through the step.
+        let tangential = self.axis.map(|u| perp(&u).dot(&zdot));
+        let prev_y = std::mem::replace(&mut self.prev_angle, measured.or(predicted));
+        let prev_t = std::mem::replace(&mut self.prev_tangential, tangential);
         if fit && self.excited_steps > g.warmup_steps {
-            if let (Some(u), Some(zdot_prev)) = (prev, prev_rel) {
-                let rate = 0.5 * (zdot_prev + zdot);
+            if let (Some(y), Some(t0), Some(t1)) = (prev_y, prev_t, tangential) {
                 self.lls
-                    .update(&u, &Matrix2x1::from_column_slice(rate.as_slice()));
+                    .update(&Vector1::new(y), &Matrix1::new(0.5 * (t0 + t1)));
                 if let Some(theta) = self.lls.estimate() {
                     if theta.x > 0.0 {
                         self.d_m = Some(1.0 / theta.x);
@@ -160,11 +190,10 @@ impl PairTracker {
         Some(self.axis? * self.d_m?)
     }
 
-    /// ẑ_ij predicted `ahead_steps` after the last processed step.
+    /// The step the estimates refer to.
     #[must_use]
-    pub fn z_ij_ahead(&self, ahead_steps: u64, dt_s: f64) -> Option<Vector2<f64>> {
-        let z = self.z_ij()?;
-        Some(Rotation2::new(self.rate_rad_s * ahead_steps as f64 * dt_s) * z)
+    pub fn at(&self) -> u64 {
+        self.at
     }
 
     /// This pair's measurement of ω at the last processed step: the slides'
@@ -201,6 +230,7 @@ impl PairTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Rotation2;
 
     fn gains(dt: f64) -> PairGains {
         PairGains {
@@ -219,7 +249,7 @@ mod tests {
     fn recovers_the_relative_position_from_velocities() {
         for dt in [0.01, 0.005] {
             let g = gains(dt);
-            let lls = ScalarLls::<2>::new(2.0, dt, 1.0, 0.0).unwrap();
+            let lls = ScalarLls::<1>::new(2.0, dt, 1.0, 0.0).unwrap();
             let mut p = PairTracker::new(1, lls);
             let r_i = Vector2::new(0.4, 0.1);
             let r_j = Vector2::new(-0.2, 0.3);

@@ -33,7 +33,7 @@ pub struct FranchiPhases {
 impl Default for FranchiPhases {
     fn default() -> Self {
         Self {
-            spin_s: 10.0,
+            spin_s: 20.0,
             inertia_s: 10.0,
             observe_s: 15.0,
             mass_s: 10.0,
@@ -65,9 +65,9 @@ pub struct FranchiExcitation {
     /// (then |ω| = c / √(Σ‖z_i‖²/n)).
     pub spin_speed_m_s: f64,
     /// Gain c (N·m·s/rad) of the spin hold τ_h = c (ω_ref − ω̂) that the team adds, through
-    /// zero-sum forces τ_h/Σ‖z_i‖² · z_i^⊥, after the spin phase (ω_ref: ω̂ when it ended). It
-    /// keeps ω away from 0 (and from locking onto the rotating force) while J, z_C and m are
-    /// learned; the torque is known to every robot, so the fits account for it.
+    /// zero-sum forces τ_h/Σ‖z_i‖² · z_i^⊥, in the observe and mass phases (ω_ref: ω̂ when the
+    /// spin phase ended). It keeps ω away from 0 and from locking onto the rotating force; the
+    /// torque is known to every robot, so η accounts for it.
     pub spin_hold_n_m_s: f64,
     /// Amplitude τ₀ of the torque k_z(t) Σ‖z_i‖² = τ₀ sin(2πt/T) of the inertia phase.
     pub inertia_torque_n_m: f64,
@@ -84,7 +84,7 @@ impl Default for FranchiExcitation {
             spin_sign: 1.0,
             spin_gain_n_s_m: 0.5,
             spin_speed_m_s: 0.15,
-            spin_hold_n_m_s: 0.5,
+            spin_hold_n_m_s: 2.0,
             inertia_torque_n_m: 0.05,
             inertia_period_s: 4.0,
             force_n: 1.0,
@@ -97,14 +97,20 @@ impl Default for FranchiExcitation {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FranchiEstimator {
-    /// Filter gain k_f (1/s) of the filtered least squares (d_ij, J⁻¹, m⁻¹).
+    /// Filter gain k_f (1/s) of the filtered least squares of J⁻¹ and m⁻¹.
     pub lls_k_f: f64,
+    /// Filter gain k_f (1/s) of the fit of d_ij. Its measurement (the axis angle) is noisy
+    /// sample by sample while its signal grows with the window: a long window (small k_f, the
+    /// filter then nearly integrates) uses the noise best.
+    pub pair_k_f: f64,
     /// A relative contact velocity ‖ż_ij‖ below this carries no usable direction (noise):
     /// the axis of z_ij is then predicted, not measured.
     pub min_rel_speed_m_s: f64,
     /// Gain a ∈ (0, 1] of the α-β tracker of the axis of z_ij (1: trust each sample; smaller
     /// averages noise). The rate gain is a²/(2 − a).
     pub axis_gain: f64,
+    /// Gain a ∈ (0, 1] of the α-β tracker of ω̂ over time (1: each step's least-squares value).
+    pub omega_gain: f64,
     /// Seconds a pair must have been tracked before its samples feed the fit of d_ij (lets the
     /// tracker's transient pass: "start the filters before the data you fit").
     pub warmup_s: f64,
@@ -119,9 +125,11 @@ impl Default for FranchiEstimator {
     fn default() -> Self {
         Self {
             lls_k_f: 2.0,
-            min_rel_speed_m_s: 0.01,
+            pair_k_f: 1.0,
+            min_rel_speed_m_s: 0.02,
             axis_gain: 1.0,
-            warmup_s: 1.0,
+            omega_gain: 1.0,
+            warmup_s: 2.0,
             observer_k_e: 2.0,
             delay_steps: 1,
         }
