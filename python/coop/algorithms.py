@@ -22,3 +22,35 @@ def Consensus(values: Sequence[float] | None = None) -> dict:
     """Metropolis average consensus of one number per robot (no force). Without ``values``
     each robot draws its own initial value uniformly in [0, 1) from the scenario seed."""
     return {"kind": "consensus", "values": None if values is None else [float(v) for v in values]}
+
+
+def Franchi(mode: str = "estimated", v_des_m_s: Sequence[float] = (0.2, 0.0), omega_des_rad_s: float = 0.0,
+            k_v: float = 1.0, k_w: float = 1.0, phases: dict | None = None, excitation: dict | None = None,
+            estimator: dict | None = None) -> dict:
+    """Franchi, Petitti & Rizzo (slides in ``shared/papers``): each robot learns the unknown load
+    (m, J, centre of mass, its own position relative to the contacts' centroid, ω, v_C) from its
+    contact velocity, its own force and one-hop messages, through the identification
+    ``phases`` (spin, inertia, observe, mass), then applies the partially decentralized law to
+    track ``v_des_m_s`` and ``omega_des_rad_s``.
+
+    ``mode="ideal"`` runs the same phases and law with the true values (the slides' baseline);
+    ``"estimated"`` is fully decentralized. ``phases``, ``excitation`` and ``estimator`` override
+    the defaults key by key (see ``docs/scenario.md``); :data:`FRANCHI_NOISY` is the estimator
+    tuning used for noisy velocities in the reproduction."""
+    out: dict = {"kind": "franchi", "mode": mode,
+                 "control": {"k_v": float(k_v), "k_w": float(k_w), "v_des_m_s": [float(x) for x in v_des_m_s],
+                             "omega_des_rad_s": float(omega_des_rad_s)}}
+    for key, section in (("phases", phases), ("excitation", excitation), ("estimator", estimator)):
+        if section:
+            out[key] = dict(section)
+    return out
+
+
+#: Estimator and excitation settings for velocity noise of the order of 0.01 m/s: slower axis and
+#: ω trackers (averaging instead of trusting each sample), a faster z_C observer, a gate above
+#: the relative-velocity noise, and twice the excitation. The defaults are tuned for exact
+#: measurements; these trade their exactness (a small lag bias) for noise rejection.
+FRANCHI_NOISY: dict[str, dict[str, float]] = {
+    "estimator": {"axis_gain": 0.05, "omega_gain": 0.05, "observer_k_e": 8.0, "min_rel_speed_m_s": 0.05},
+    "excitation": {"inertia_torque_n_m": 0.1, "force_n": 2.0},
+}

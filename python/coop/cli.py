@@ -77,8 +77,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
+    if args.paper == "franchi":
+        return _reproduce_franchi(args)
     if args.paper != "berman":
-        raise CoopError(f"unknown paper {args.paper!r} (available: berman)")
+        raise CoopError(f"unknown paper {args.paper!r} (available: berman, franchi)")
     from .paper import berman
 
     rep = berman.reproduce(progress=args.progress, keep_results=bool(args.figures))
@@ -101,6 +103,31 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reproduce_franchi(args: argparse.Namespace) -> int:
+    from .paper import franchi
+
+    rows = franchi.reproduce(progress=args.progress, keep_results=bool(args.figures))
+    if args.figures:
+        d = pathlib.Path(args.figures)
+        d.mkdir(parents=True, exist_ok=True)
+        for row in rows:
+            r = row["_results"]
+            r["estimated"].plot(d / f"franchi-n{row['n']}-sigma{row['sigma']:g}.png", ideal=r["ideal"])
+    for row in rows:
+        row.pop("_results", None)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    cols = ["n", "sigma", "m_rel_err", "J_rel_err", "S_rel_err", "z_i_err_m", "z_C_err_m", "omega_rms_rel_err",
+            "v_C_rms_rel_err", "track_v_rms_ideal", "track_v_rms_estimated", "track_w_rms_ideal",
+            "track_w_rms_estimated", "bytes_per_robot_step"]
+    print(_table(rows, cols))
+    for row in rows:
+        for w in row["warnings"]:
+            print(f"n = {row['n']}, σ = {row['sigma']:g}: {w}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m coop", description="coop: decentralized cooperative manipulation")
     p.add_argument("--progress", action="store_true", help="draw a progress bar on stderr")
@@ -112,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", help="save the whole result (.npz)")
     r.add_argument("--plot", help="save the standard figure (PNG, PDF, SVG)")
     rp = sub.add_parser("reproduce", help="reproduce a paper's results")
-    rp.add_argument("paper", help="berman")
+    rp.add_argument("paper", help="berman or franchi")
     rp.add_argument("--json", action="store_true", help="print the figures as JSON")
     rp.add_argument("--figures", help="also write each run's figure into this directory")
     args = p.parse_args(argv)

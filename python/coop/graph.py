@@ -11,6 +11,12 @@ def ring() -> dict:
     return {"kind": "ring"}
 
 
+def circulant(offsets: Sequence[int]) -> dict:
+    """Robot i linked to i ± o (mod n) for each offset o: a ring lattice of degree 2·len(offsets)
+    (less where o and n − o coincide). ``circulant([1])`` is the ring."""
+    return {"kind": "circulant", "offsets": [int(o) for o in offsets]}
+
+
 def line() -> dict:
     return {"kind": "line"}
 

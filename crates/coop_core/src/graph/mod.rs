@@ -71,6 +71,23 @@ impl CommGraph {
         Self::from_edges(n, &edges)
     }
 
+    /// A circulant graph (ring lattice): robot i linked to i ± o (mod n) for each offset o.
+    /// Offsets {1} is the ring; {2, 3} skips the nearest neighbours around a load, whose
+    /// contact points are closest. Offsets that coincide mod n (o and n − o) give one edge.
+    pub fn circulant(n: u32, offsets: &[u32]) -> Result<Self, GraphError> {
+        let mut edges = BTreeSet::new();
+        for &o in offsets {
+            for i in 0..n {
+                let j = (i + o) % n;
+                if i != j {
+                    edges.insert((i.min(j), i.max(j)));
+                }
+            }
+        }
+        let edges: Vec<_> = edges.into_iter().collect();
+        Self::from_edges(n, &edges)
+    }
+
     /// A path 0–1–…–(n−1).
     pub fn line(n: u32) -> Result<Self, GraphError> {
         let edges: Vec<_> = (1..n).map(|i| (i - 1, i)).collect();
@@ -225,6 +242,18 @@ impl CommGraph {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn circulant_links_the_offsets_and_merges_opposite_ones() {
+        let g = CommGraph::circulant(20, &[2, 3]).unwrap();
+        assert!((0..20).all(|i| g.degree(i) == 4));
+        assert_eq!(g.neighbors(0), &[2, 3, 17, 18]);
+        assert!(g.is_connected());
+        // 6 robots: i + 3 ≡ i − 3, so offsets {2, 3} give degree 3.
+        let g = CommGraph::circulant(6, &[2, 3]).unwrap();
+        assert!((0..6).all(|i| g.degree(i) == 3));
+        assert_eq!(CommGraph::circulant(7, &[1]).unwrap(), CommGraph::ring(7).unwrap());
+    }
 
     #[test]
     fn ring_has_degree_two_and_is_connected() {

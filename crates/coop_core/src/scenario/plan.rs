@@ -28,6 +28,7 @@ impl Plan {
             .collect();
         let graph = match &spec.graph {
             GraphSpec::Ring => CommGraph::ring(n),
+            GraphSpec::Circulant { offsets } => CommGraph::circulant(n, offsets),
             GraphSpec::Line => CommGraph::line(n),
             GraphSpec::Complete => CommGraph::complete(n),
             GraphSpec::Star { center } => CommGraph::star(n, *center),

@@ -84,6 +84,10 @@ pub enum GraphSpec {
         #[serde(default)]
         center: u32,
     },
+    /// Robot i to i ± o (mod n) for each offset o (a ring lattice; {1} is the ring).
+    Circulant {
+        offsets: Vec<u32>,
+    },
     /// Each robot to its k nearest others by attachment point, symmetrised.
     KNearest {
         k: u32,

@@ -236,6 +236,18 @@ fn validate_graph(g: &GraphSpec, n: u32) -> R {
             "graph.k",
             format!("must be in 1..{n} for {n} robots, got {k}"),
         ),
+        GraphSpec::Circulant { offsets } => {
+            if offsets.is_empty() {
+                return err("graph.offsets", "needs at least one offset");
+            }
+            match offsets.iter().find(|o| **o == 0 || **o >= n) {
+                Some(o) => err(
+                    "graph.offsets",
+                    format!("each offset must be in 1..{n} for {n} robots, got {o}"),
+                ),
+                None => Ok(()),
+            }
+        }
         GraphSpec::Disk { radius_m } => positive("graph.radius_m", *radius_m),
         GraphSpec::RandomGeometric { radius, .. } => positive("graph.radius", *radius),
         GraphSpec::Explicit { edges } => {

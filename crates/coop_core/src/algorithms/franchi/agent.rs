@@ -126,6 +126,8 @@ pub struct FranchiAgent {
     force_avg: [(u64, [f64; 3]); SLOTS],
     r: SVector<f64, DYN>,
     centroid: CentroidEstimator,
+    /// Whether the pairs without a length were dropped (once, when the spin phase ends).
+    pairs_fixed: bool,
     /// Centroid states sent before this step are ignored (see `restart_centroid`).
     centroid_epoch: u64,
     /// Team averages by push-sum with running sums (drop- and latency-proof); the last input
@@ -215,6 +217,7 @@ impl FranchiAgent {
             r: SVector::zeros(),
             centroid: CentroidEstimator::new(degree),
             centroid_epoch: 0,
+            pairs_fixed: false,
             dynamic: None,
             anchor: ctx.id == 0,
             omega: None,
@@ -302,6 +305,12 @@ impl FranchiAgent {
         self.turner().turn(from, to)
     }
 
+    /// ω̂ extrapolated from step s_done to the current step.
+    fn omega_now(&self) -> Option<f64> {
+        let ahead = (self.k - self.s_done?) as f64 * self.dt_s;
+        Some(self.omega? + self.omega_filter.rate() * ahead)
+    }
+
     /// z_C at step s: the observer while identifying; afterwards the frozen body-frame value
     /// carried by the first pair's axis (z_C turns with the body exactly as z_ij does).
     fn z_c_at(&self, s: u64) -> Option<Vector2<f64>> {
@@ -374,12 +383,24 @@ impl FranchiAgent {
 
     /// Freezes n̂ and Σ‖ẑ_i‖² when the spin phase ends (both are constants).
     fn freeze_geometry(&mut self) {
+        if !self.pairs_fixed {
+            // A pair whose relative velocity never carried a direction (a short baseline on a
+            // slow spin, or below the noise gate) is dropped for good. Both ends see the same
+            // ż_ij = −ż_ji, so both drop it at this same step: the centroid iteration stays
+            // symmetric on the remaining edges.
+            self.pairs_fixed = true;
+            for p in &mut self.pairs {
+                if p.d_m().is_none() {
+                    p.exclude();
+                }
+            }
+        }
         if self.s_hat.is_some() || self.omega.is_none() {
             return;
         }
         let mean = self.mean();
         let c = mean[7];
-        if c > 0.0 && self.pairs.iter().all(|p| p.d_m().is_some()) {
+        if c > 0.0 && self.pairs.iter().any(|p| p.z_ij().is_some()) {
             let n = 1.0 / c;
             self.n_hat = Some(n);
             self.s_hat = Some(n * mean[3]);
@@ -400,7 +421,7 @@ impl FranchiAgent {
 
     /// Everything the law needs, predicted to the current step; `None` while any is unknown.
     fn knowledge(&self) -> Option<Knowledge> {
-        let w = self.omega?;
+        let w = self.omega_now()?;
         let z_i = self.centroid.estimate();
         let z_c = Rotation2::new(self.turn(self.s_done?, self.k)) * self.zc_at_s?;
         Some(Knowledge {
@@ -459,9 +480,11 @@ impl FranchiAgent {
     fn fill_probes(&mut self) {
         let (phase, _) = self.phase(self.k);
         let k = self.knowledge();
-        let w = self.omega;
+        let w = self.omega_now();
         let nan2 = Vector2::repeat(f64::NAN);
-        let kin = w.is_some() && self.pairs.iter().all(|p| p.d_m().is_some());
+        let kin = w.is_some()
+            && self.pairs.iter().any(|p| p.z_ij().is_some())
+            && self.pairs.iter().all(|p| p.d_m().is_some() || p.is_excluded());
         let obs =
             self.observer.excitation() >= MIN_OBSERVABILITY || self.zc_in_pair_frame.is_some();
         let mut bits = 0u32;
@@ -684,8 +707,19 @@ impl Agent for FranchiAgent {
                 self.idle_track_steps
             ));
         }
-        let missing: u64 = self.pairs.iter().map(|p| p.missing).sum();
-        let _ = missing;
+        let dropped: Vec<String> = self
+            .pairs
+            .iter()
+            .filter(|p| p.is_excluded())
+            .map(|p| p.neighbor.to_string())
+            .collect();
+        if !dropped.is_empty() && self.s_hat.is_some() {
+            out.push(format!(
+                "the relative velocity to neighbour(s) {} never carried a direction during the spin \
+                 phase (below min_rel_speed_m_s): those links are left out of the kinematics",
+                dropped.join(", ")
+            ));
+        }
     }
 
     fn state_bytes(&self) -> usize {

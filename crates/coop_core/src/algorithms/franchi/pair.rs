@@ -58,6 +58,7 @@ pub struct PairTracker {
     d_m: Option<f64>,
     /// Steps whose neighbour sample never arrived.
     pub missing: u64,
+    excluded: bool,
 }
 
 impl PairTracker {
@@ -78,6 +79,7 @@ impl PairTracker {
             lls,
             d_m: None,
             missing: 0,
+            excluded: false,
         }
     }
 
@@ -187,7 +189,20 @@ impl PairTracker {
     /// ẑ_ij at the last processed step, once its length is known.
     #[must_use]
     pub fn z_ij(&self) -> Option<Vector2<f64>> {
+        if self.excluded {
+            return None;
+        }
         Some(self.axis? * self.d_m?)
+    }
+
+    /// Leaves this pair out of the kinematics for good.
+    pub fn exclude(&mut self) {
+        self.excluded = true;
+    }
+
+    #[must_use]
+    pub fn is_excluded(&self) -> bool {
+        self.excluded
     }
 
     /// The step the estimates refer to.
