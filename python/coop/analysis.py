@@ -143,9 +143,9 @@ def summary(res: Any) -> dict:
             "decay_fit_window_s": list(window),
         })
     if res.algorithm == "franchi" and "m" in res.estimates and "pos" in vars(res.robots) and "twist" in vars(res.payload):
-        m = franchi_metrics(res)
-        m.pop("warnings")
-        out.update(m)
+        fm = franchi_metrics(res)
+        fm.pop("warnings")
+        out.update(fm)
     if res.algorithm == "consensus" and "x" in res.estimates:
         x = res.estimates["x"][-1, :, 0]
         x = x[~np.isnan(x)]
@@ -245,7 +245,7 @@ def franchi_metrics(est: Any, ideal: Any | None = None) -> dict:
     last = (est.t >= t_track - 1.0 - 1e-9) & (est.t < t_track - 1e-9)
     w_rms = float(np.sqrt(np.mean(tr.omega[last] ** 2)))
     v_rms = float(np.sqrt(np.mean(np.sum(tr.v_c[last] ** 2, axis=1))))
-    out = {
+    out: dict[str, Any] = {
         "m_rel_err": _worst(err["m_rel"][k_end]),
         "J_rel_err": _worst(err["J_rel"][k_end]),
         "S_rel_err": _worst(err["S_rel"][k_end]),

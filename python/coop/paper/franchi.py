@@ -50,7 +50,8 @@ def scenario(n: int = 6, sigma: float = 0.0, mode: str = "estimated", seed: int 
     sections: dict[str, dict] = {k: dict(v) for k, v in algorithms.FRANCHI_NOISY.items()} if sigma > 0 else {}
     for k, v in overrides.items():
         sections.setdefault(k, {}).update(v)
-    algo = algorithms.Franchi(mode=mode, **sections)
+    algo = algorithms.Franchi(mode=mode, phases=sections.get("phases"), excitation=sections.get("excitation"),
+                              estimator=sections.get("estimator"))
     sc = Scenario(
         name=f"franchi-n{n}-sigma{sigma:g}-{mode}",
         payload=Payload.disc(0.6, mass_kg=M_KG, inertia_kg_m2=J_KG_M2,
