@@ -51,6 +51,6 @@ def Franchi(mode: str = "estimated", v_des_m_s: Sequence[float] = (0.2, 0.0), om
 #: the relative-velocity noise, and twice the excitation. The defaults are tuned for exact
 #: measurements; these trade their exactness (a small lag bias) for noise rejection.
 FRANCHI_NOISY: dict[str, dict[str, float]] = {
-    "estimator": {"axis_gain": 0.05, "omega_gain": 0.05, "observer_k_e": 8.0, "min_rel_speed_m_s": 0.05},
+    "estimator": {"axis_gain": 0.05, "omega_gain": 0.05, "observer_k_e": 32.0, "min_rel_speed_m_s": 0.05},
     "excitation": {"inertia_torque_n_m": 0.1, "force_n": 2.0},
 }
