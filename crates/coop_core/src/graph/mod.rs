@@ -252,7 +252,10 @@ mod tests {
         // 6 robots: i + 3 ≡ i − 3, so offsets {2, 3} give degree 3.
         let g = CommGraph::circulant(6, &[2, 3]).unwrap();
         assert!((0..6).all(|i| g.degree(i) == 3));
-        assert_eq!(CommGraph::circulant(7, &[1]).unwrap(), CommGraph::ring(7).unwrap());
+        assert_eq!(
+            CommGraph::circulant(7, &[1]).unwrap(),
+            CommGraph::ring(7).unwrap()
+        );
     }
 
     #[test]

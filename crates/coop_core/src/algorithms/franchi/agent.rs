@@ -18,6 +18,7 @@ use super::pair::{PairGains, PairTracker, SLOTS};
 use super::phase::{Phase, common_force_n, inertia_torque_n_m};
 use super::probes::{PROBES, ProbeRow, valid};
 use super::spec::FranchiSpec;
+use super::timing::{AlphaBeta, Turner, ring_get, ring_put};
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
 use crate::blocks::centroid::{CentroidEstimator, CentroidMsg};
 use crate::blocks::filtered_lls::ScalarLls;
@@ -29,77 +30,6 @@ use nalgebra::{Matrix1, Matrix2x1, Rotation2, SVector, Vector1, Vector2};
 
 /// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
 pub const MIN_OBSERVABILITY: f64 = 1e-2;
-
-/// An α-β tracker of a scalar that changes at a slowly varying rate: with gain a = 1 it returns
-/// each measurement; smaller a averages noise while following a constant rate without lag
-/// (rate gain a²/(2 − a), the critically damped choice).
-#[derive(Debug, Clone, Copy)]
-struct AlphaBeta {
-    a: f64,
-    b: f64,
-    dt_s: f64,
-    x: Option<(f64, f64)>,
-}
-
-impl AlphaBeta {
-    fn new(a: f64, dt_s: f64) -> Self {
-        Self {
-            a,
-            b: a * a / (2.0 - a),
-            dt_s,
-            x: None,
-        }
-    }
-
-    fn rate(&self) -> f64 {
-        self.x.map_or(0.0, |(_, v)| v)
-    }
-
-    fn update(&mut self, z: f64) -> f64 {
-        let (x, v) = match self.x {
-            None => (z, 0.0),
-            Some((x, v)) => {
-                let pred = x + v * self.dt_s;
-                let r = z - pred;
-                (pred + self.a * r, v + self.b * r / self.dt_s)
-            }
-        };
-        self.x = Some((x, v));
-        x
-    }
-}
-
-/// How far the body turns between two steps, from ω̂ at step `at` and its rate: the trapezoid
-/// of ω extrapolated linearly. Every rotation of an estimate to another instant goes through
-/// here, so all of a robot's estimates move together.
-#[derive(Debug, Clone, Copy)]
-struct Turner {
-    omega: Option<f64>,
-    rate: f64,
-    at: Option<u64>,
-    dt_s: f64,
-}
-
-impl Turner {
-    /// The angle from step `from` to step `to` (either order).
-    fn turn(&self, from: u64, to: u64) -> f64 {
-        let (Some(w), Some(s)) = (self.omega, self.at) else {
-            return 0.0;
-        };
-        let t = |k: u64| (k as f64 - s as f64) * self.dt_s;
-        let (a, b) = (t(from), t(to));
-        (b - a) * (w + 0.5 * self.rate * (a + b))
-    }
-}
-
-fn ring_get<T: Copy>(ring: &[(u64, T); SLOTS], step: u64) -> Option<T> {
-    let (s, v) = ring[(step % SLOTS as u64) as usize];
-    (s == step).then_some(v)
-}
-
-fn ring_put<T>(ring: &mut [(u64, T); SLOTS], step: u64, v: T) {
-    ring[(step % SLOTS as u64) as usize] = (step, v);
-}
 
 #[derive(Debug, Clone)]
 pub struct FranchiAgent {
@@ -313,8 +243,7 @@ impl FranchiAgent {
 
     /// z_C at step s: the observer while identifying; afterwards the frozen body-frame value
     /// carried by the first pair's axis (z_C turns with the body exactly as z_ij does).
-    fn z_c_at(&self, s: u64) -> Option<Vector2<f64>> {
-        let _ = s;
+    fn z_c(&self) -> Option<Vector2<f64>> {
         if let Some((a, c)) = self.zc_in_pair_frame {
             let u = self.pairs.iter().find_map(PairTracker::z_ij)?.normalize();
             return Some(a * u + c * perp(&u));
@@ -324,11 +253,10 @@ impl FranchiAgent {
 
     /// The dynamic part at step s: J⁻¹, z_C, m⁻¹.
     fn dynamics(&mut self, s: u64) {
-        let (phase, t_in) = self.phase(s);
+        let (phase, _) = self.phase(s);
         let Some(w) = self.omega else {
             return;
         };
-        let _ = t_in;
         if let (Phase::Inertia, Some(tau), Some(w_raw)) =
             (phase, ring_get(&self.torque_cmd, s), self.omega_raw)
         {
@@ -363,7 +291,7 @@ impl FranchiAgent {
                 self.zc_in_pair_frame = Some((z.dot(&u), perp(&u).dot(&z)));
             }
         }
-        self.zc_at_s = self.z_c_at(s);
+        self.zc_at_s = self.z_c();
         if phase == Phase::Mass {
             if let (Some(n), Some(avg), Some(zc), Some(v)) = (
                 self.n_hat,
@@ -484,7 +412,10 @@ impl FranchiAgent {
         let nan2 = Vector2::repeat(f64::NAN);
         let kin = w.is_some()
             && self.pairs.iter().any(|p| p.z_ij().is_some())
-            && self.pairs.iter().all(|p| p.d_m().is_some() || p.is_excluded());
+            && self
+                .pairs
+                .iter()
+                .all(|p| p.d_m().is_some() || p.is_excluded());
         let obs =
             self.observer.excitation() >= MIN_OBSERVABILITY || self.zc_in_pair_frame.is_some();
         let mut bits = 0u32;

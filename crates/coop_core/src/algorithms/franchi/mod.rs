@@ -16,6 +16,7 @@ pub mod pair;
 pub mod phase;
 pub mod probes;
 pub mod spec;
+mod timing;
 
 pub use agent::FranchiAgent;
 pub use ideal::FranchiIdealAgent;

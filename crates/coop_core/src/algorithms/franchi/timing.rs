@@ -1,0 +1,76 @@
+//! Small time-keeping pieces of the franchi agent: the α-β tracker, the rotation of an estimate
+//! from one step to another, and step-indexed rings of fixed size (the agent keeps a few steps
+//! of history, never a number that grows with time or with the team).
+
+use super::pair::SLOTS;
+
+/// An α-β tracker of a scalar that changes at a slowly varying rate: with gain a = 1 it returns
+/// each measurement; smaller a averages noise while following a constant rate without lag
+/// (rate gain a²/(2 − a), the critically damped choice).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct AlphaBeta {
+    a: f64,
+    b: f64,
+    dt_s: f64,
+    x: Option<(f64, f64)>,
+}
+
+impl AlphaBeta {
+    pub(super) fn new(a: f64, dt_s: f64) -> Self {
+        Self {
+            a,
+            b: a * a / (2.0 - a),
+            dt_s,
+            x: None,
+        }
+    }
+
+    pub(super) fn rate(&self) -> f64 {
+        self.x.map_or(0.0, |(_, v)| v)
+    }
+
+    pub(super) fn update(&mut self, z: f64) -> f64 {
+        let (x, v) = match self.x {
+            None => (z, 0.0),
+            Some((x, v)) => {
+                let pred = x + v * self.dt_s;
+                let r = z - pred;
+                (pred + self.a * r, v + self.b * r / self.dt_s)
+            }
+        };
+        self.x = Some((x, v));
+        x
+    }
+}
+
+/// How far the body turns between two steps, from ω̂ at step `at` and its rate: the trapezoid
+/// of ω extrapolated linearly. Every rotation of an estimate to another instant goes through
+/// here, so all of a robot's estimates move together.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Turner {
+    pub(super) omega: Option<f64>,
+    pub(super) rate: f64,
+    pub(super) at: Option<u64>,
+    pub(super) dt_s: f64,
+}
+
+impl Turner {
+    /// The angle from step `from` to step `to` (either order).
+    pub(super) fn turn(&self, from: u64, to: u64) -> f64 {
+        let (Some(w), Some(s)) = (self.omega, self.at) else {
+            return 0.0;
+        };
+        let t = |k: u64| (k as f64 - s as f64) * self.dt_s;
+        let (a, b) = (t(from), t(to));
+        (b - a) * (w + 0.5 * self.rate * (a + b))
+    }
+}
+
+pub(super) fn ring_get<T: Copy>(ring: &[(u64, T); SLOTS], step: u64) -> Option<T> {
+    let (s, v) = ring[(step % SLOTS as u64) as usize];
+    (s == step).then_some(v)
+}
+
+pub(super) fn ring_put<T>(ring: &mut [(u64, T); SLOTS], step: u64, v: T) {
+    ring[(step % SLOTS as u64) as usize] = (step, v);
+}
