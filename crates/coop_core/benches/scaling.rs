@@ -11,7 +11,8 @@
 //! per-step cost can be told apart from it.
 //!
 //! Groups:
-//! * `scaling/{consensus,transport_pi}/physics_{on,off}`: serial (`threads = 1`), n ∈ {10 … 10⁵};
+//! * `scaling/{consensus,transport_pi,franchi}/physics_{on,off}`: serial (`threads = 1`),
+//!   n ∈ {10 … 10⁵}; franchi in its spin phase (the kinematic estimation), from a spinning start;
 //! * `threads/{consensus,transport_pi}`: `threads` 1 vs 2 with `parallel_min_robots = 0`,
 //!   physics on, n ∈ {10⁴, 10⁵};
 //! * `setup/{consensus,transport_pi}`: a one-step run, serial, physics on (throughput there is
@@ -44,6 +45,7 @@ const MEASUREMENT: Duration = Duration::from_secs(2);
 enum Algo {
     Consensus,
     TransportPi,
+    Franchi,
 }
 
 impl Algo {
@@ -51,6 +53,7 @@ impl Algo {
         match self {
             Algo::Consensus => "consensus",
             Algo::TransportPi => "transport_pi",
+            Algo::Franchi => "franchi",
         }
     }
 
@@ -59,6 +62,7 @@ impl Algo {
         match self {
             Algo::Consensus => 1.0e6,
             Algo::TransportPi => 3.0e6,
+            Algo::Franchi => 2.0e5,
         }
     }
 }
@@ -116,6 +120,12 @@ fn spec(algo: Algo, n: u64, steps: u64, physics: bool, threads: u32) -> Scenario
             }),
             0,
         ),
+        // Its spin phase, from a spinning start: the kinematic estimation (pair trackers,
+        // centroid iteration, push-sum averages) with one round per step.
+        Algo::Franchi => (
+            AlgorithmSpec::Franchi(coop_core::algorithms::franchi::FranchiSpec::default()),
+            1,
+        ),
     };
     ScenarioSpec {
         name: format!("bench-{}-{n}", algo.name()),
@@ -132,7 +142,18 @@ fn spec(algo: Algo, n: u64, steps: u64, physics: bool, threads: u32) -> Scenario
         noise: Default::default(),
         channel: Default::default(),
         rounds_per_step,
-        initial: InitialSpec::default(),
+        initial: InitialSpec {
+            twist: [
+                0.0,
+                0.0,
+                if matches!(algo, Algo::Franchi) {
+                    0.3
+                } else {
+                    0.0
+                },
+            ],
+            ..InitialSpec::default()
+        },
         friction: Default::default(),
         obstacles: vec![],
         duration_s: steps as f64 * DT_S,
@@ -165,7 +186,7 @@ fn run(plan: &Plan) {
 }
 
 fn scaling(c: &mut Criterion) {
-    for algo in [Algo::Consensus, Algo::TransportPi] {
+    for algo in [Algo::Consensus, Algo::TransportPi, Algo::Franchi] {
         for physics in [true, false] {
             let mut g = c.benchmark_group(format!(
                 "scaling/{}/physics_{}",
