@@ -34,3 +34,11 @@ def test_berman_examples_match_the_builder():
                         (3, berman.PI_K, berman.PI_K_I, "PI")]:
         path = pathlib.Path(__file__).resolve().parent.parent / "examples" / f"berman-distribution-{d}-{c}.toml"
         assert coop.Scenario.from_file(path).validate() == berman.scenario(d, k=k, k_i=ki).validate()
+
+
+def test_franchi_examples_match_the_builder():
+    from coop.paper import franchi
+
+    root = pathlib.Path(__file__).resolve().parent.parent / "examples"
+    assert coop.Scenario.from_file(root / "franchi-n6.toml").validate() == franchi.scenario(6, 0.0).validate()
+    assert coop.Scenario.from_file(root / "franchi-n20-noisy.toml").validate() == franchi.scenario(20, 0.01).validate()
