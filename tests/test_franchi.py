@@ -82,7 +82,7 @@ def test_no_rotation_is_a_warning_and_no_estimate():
     sc = franchi.scenario(6, 0.0)
     d = sc.to_dict()
     d["initial"] = {"twist": [0.0, 0.0, 0.0]}
-    d["duration_s"] = 15.0
+    d["duration_s"] = 22.0
     res = coop.run(d)
     assert any("the load never turned" in w for w in res.warnings), res.warnings
     assert np.isnan(res.estimates["z_i"][-1]).all()

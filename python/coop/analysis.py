@@ -218,6 +218,15 @@ def franchi_errors(res: Any) -> dict[str, np.ndarray]:
     }
 
 
+def _rms(a: np.ndarray) -> float:
+    """Root mean square; NaN for no samples (a run that ended before the window)."""
+    return float(np.sqrt(np.mean(a**2))) if a.size else float("nan")
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 else float("nan")
+
+
 def _worst(a: np.ndarray) -> float:
     """The worst robot; NaN if any robot has no estimate (a missing estimate is never hidden)."""
     return float(np.max(a)) if not np.isnan(a).any() else float("nan")
@@ -231,7 +240,7 @@ def franchi_tracking_rms(res: Any, after_s: float = 5.0) -> tuple[float, float]:
     tw = res.payload.twist[k]
     dv = tw[:, :2] - np.asarray(c["v_des_m_s"], dtype=float)
     dw = tw[:, 2] - float(c["omega_des_rad_s"])
-    return float(np.sqrt(np.mean(np.sum(dv**2, axis=1)))), float(np.sqrt(np.mean(dw**2)))
+    return _rms(np.linalg.norm(dv, axis=1)), _rms(dw)
 
 
 def franchi_metrics(est: Any, ideal: Any | None = None) -> dict:
@@ -241,19 +250,21 @@ def franchi_metrics(est: Any, ideal: Any | None = None) -> dict:
     t_track = franchi_phase_times(est)["track"]
     err = franchi_errors(est)
     tr = franchi_truth(est)
-    k_end = int(np.searchsorted(est.t, t_track - 1e-9)) - 1
-    last = (est.t >= t_track - 1.0 - 1e-9) & (est.t < t_track - 1e-9)
-    w_rms = float(np.sqrt(np.mean(tr.omega[last] ** 2)))
-    v_rms = float(np.sqrt(np.mean(np.sum(tr.v_c[last] ** 2, axis=1))))
-    out: dict[str, Any] = {
-        "m_rel_err": _worst(err["m_rel"][k_end]),
-        "J_rel_err": _worst(err["J_rel"][k_end]),
-        "S_rel_err": _worst(err["S_rel"][k_end]),
-        "z_i_err_m": _worst(err["z_i_m"][k_end]),
-        "z_C_err_m": _worst(err["z_c_m"][k_end]),
-        "omega_rms_rel_err": float(np.sqrt(np.mean(err["omega"][last] ** 2))) / w_rms,
-        "v_C_rms_rel_err": float(np.sqrt(np.mean(err["v_c"][last] ** 2))) / v_rms,
-    }
+    # The last sample of identification (or of the run, if it ended earlier).
+    k_end = max(int(np.searchsorted(est.t, t_track - 1e-9)) - 1, 0)
+    last = (est.t >= min(t_track, est.t[-1]) - 1.0 - 1e-9) & (est.t < t_track - 1e-9)
+    w_rms = _rms(tr.omega[last])
+    v_rms = _rms(np.linalg.norm(tr.v_c[last], axis=1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out: dict[str, Any] = {
+            "m_rel_err": _worst(err["m_rel"][k_end]),
+            "J_rel_err": _worst(err["J_rel"][k_end]),
+            "S_rel_err": _worst(err["S_rel"][k_end]),
+            "z_i_err_m": _worst(err["z_i_m"][k_end]),
+            "z_C_err_m": _worst(err["z_c_m"][k_end]),
+            "omega_rms_rel_err": _ratio(_rms(err["omega"][last]), w_rms),
+            "v_C_rms_rel_err": _ratio(_rms(err["v_c"][last]), v_rms),
+        }
     v_e, w_e = franchi_tracking_rms(est)
     if ideal is not None:
         v_i, w_i = franchi_tracking_rms(ideal)

@@ -136,7 +136,7 @@ fn noise_free_every_estimate_converges_and_tracking_matches_the_ideal_law() {
 fn without_rotation_the_result_says_nothing_is_observable() {
     let mut s = common::franchi(6, 0.0, 1);
     s.initial.twist = [0.0; 3];
-    s.duration_s = 12.0;
+    s.duration_s = FranchiSpec::default().phases.spin_s + 2.0;
     let out = run(s, &mut Silent).unwrap();
     assert!(
         out.warnings

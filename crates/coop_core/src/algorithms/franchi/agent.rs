@@ -603,31 +603,37 @@ impl Agent for FranchiAgent {
     }
 
     fn report(&self, out: &mut Vec<String>) {
-        if self.pairs.iter().all(|p| !p.was_excited()) {
+        // A phase's estimate is judged only once that phase is over: a run that ends early is
+        // warned about by the scenario check instead.
+        let reached = self.phase(self.k).0;
+        if reached >= Phase::Inertia && self.pairs.iter().all(|p| !p.was_excited()) {
             out.push(format!(
                 "the load never turned (every ‖ż_ij‖ < min_rel_speed_m_s = {}): ω, z_ij and z_i are \
                  not observable, and nothing after them can be estimated; give the load an initial \
                  spin (initial.twist) or raise excitation.spin_gain_n_s_m",
                 self.spec.estimator.min_rel_speed_m_s
             ));
-        } else if self.s_hat.is_none() {
+        } else if reached >= Phase::Inertia && self.s_hat.is_none() {
             out.push(
                 "the kinematic part did not converge during the spin phase (some d_ij never \
                  became valid): n and Σ‖z_i‖² are unknown; lengthen phases.spin_s"
                     .to_string(),
             );
         }
-        if self.s_hat.is_some() && self.j_inv.is_none() {
+        if reached >= Phase::Observe && self.s_hat.is_some() && self.j_inv.is_none() {
             out.push("J was never identified: lengthen phases.inertia_s or raise excitation.inertia_torque_n_m".into());
         }
-        if self.j_inv.is_some() && self.observer.excitation() < MIN_OBSERVABILITY {
+        if reached >= Phase::Track
+            && self.j_inv.is_some()
+            && self.observer.excitation() < MIN_OBSERVABILITY
+        {
             out.push(format!(
                 "z_C was not observable: ∫ω²‖f̄‖² dt = {:.3e} < {MIN_OBSERVABILITY:e} over the observe and \
                  mass phases (it needs ω ≢ 0 and Σ f ≢ 0); z_C, v_C and m are not trustworthy",
                 self.observer.excitation()
             ));
         }
-        if self.j_inv.is_some() && self.m_inv.is_none() {
+        if reached >= Phase::Track && self.j_inv.is_some() && self.m_inv.is_none() {
             out.push(
                 "m was never identified: lengthen phases.mass_s or raise excitation.force_n".into(),
             );
