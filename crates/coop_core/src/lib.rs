@@ -11,6 +11,7 @@ pub mod blocks;
 pub mod error;
 pub mod graph;
 pub mod ids;
+pub mod model;
 pub mod net;
 pub mod plant;
 pub mod record;

@@ -3,6 +3,7 @@
 
 pub mod convert;
 mod friction;
+pub mod manipulator;
 mod payload;
 mod shape;
 
