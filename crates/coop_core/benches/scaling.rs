@@ -105,6 +105,7 @@ fn spec(algo: Algo, n: u64, steps: u64, physics: bool, threads: u32) -> Scenario
             RobotSpec {
                 attach_m: [RADIUS_M * a.cos(), RADIUS_M * a.sin()],
                 mass_kg: 0.05,
+                arm: None,
             }
         })
         .collect();
@@ -156,6 +157,7 @@ fn spec(algo: Algo, n: u64, steps: u64, physics: bool, threads: u32) -> Scenario
         },
         friction: Default::default(),
         obstacles: vec![],
+        grasp: Default::default(),
         duration_s: steps as f64 * DT_S,
         dt_s: DT_S,
         seed: 7,

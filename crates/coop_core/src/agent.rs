@@ -5,6 +5,7 @@
 //! it through [`Local`] (its own sensors) and its [`Inbox`].
 
 use crate::ids::RobotId;
+use crate::model::MAX_DOF;
 use crate::net::{Inbox, Message, Outbox};
 use nalgebra::Vector2;
 
@@ -18,6 +19,23 @@ pub struct Local {
     pub f_applied_in_world: Vector2<f64>,
     /// The true values, for baseline agents only (`Agent::ORACLE`); `None` for every other agent.
     pub oracle: Option<Oracle>,
+    /// A manipulator's own joint and wrist sensors (`None` for a force robot; its contact
+    /// velocity and force fields are then zero).
+    pub arm: Option<ArmSense>,
+}
+
+/// What a manipulator's own sensors read, each with its own noise: its generalized coordinates
+/// and velocities (in its q ordering, `dof` of them) and the wrist wrench.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmSense {
+    pub dof: usize,
+    pub q: [f64; MAX_DOF],
+    pub qd: [f64; MAX_DOF],
+    /// The wrench the end-effector applied on the load over the last step: world frame,
+    /// (f_x, f_y) in N and the moment about the grasp point in N·m.
+    pub wrench_on_load: [f64; 3],
+    /// The generalized force this robot applied during the last step.
+    pub tau_applied: [f64; MAX_DOF],
 }
 
 /// What a baseline that assumes perfect knowledge is given (the slides' partially decentralized
@@ -46,6 +64,9 @@ pub struct Oracle {
 pub enum Command {
     /// A planar force at the robot's attachment point.
     Force(Vector2<f64>),
+    /// A manipulator's generalized force, in its q ordering: base force (free base), then
+    /// joint torques; entries past its dof are ignored.
+    Generalized([f64; MAX_DOF]),
     /// Nothing (zero force).
     Idle,
 }

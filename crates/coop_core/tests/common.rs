@@ -25,6 +25,7 @@ pub fn berman(angles_deg: &[f64], k: f64, k_i: f64, duration_s: f64) -> Scenario
             .map(|a| RobotSpec {
                 attach_m: [r * a.to_radians().cos(), r * a.to_radians().sin()],
                 mass_kg: 0.05,
+                arm: None,
             })
             .collect(),
         graph: GraphSpec::Ring,
@@ -41,6 +42,7 @@ pub fn berman(angles_deg: &[f64], k: f64, k_i: f64, duration_s: f64) -> Scenario
         initial: InitialSpec::default(),
         friction: Default::default(),
         obstacles: vec![],
+        grasp: Default::default(),
         duration_s,
         dt_s: 0.01,
         seed: 1,
@@ -101,6 +103,7 @@ pub fn franchi(n: usize, sigma: f64, seed: u64) -> ScenarioSpec {
         .map(|p| RobotSpec {
             attach_m: *p,
             mass_kg: 0.0,
+            arm: None,
         })
         .collect();
     s.graph = GraphSpec::Ring;

@@ -4,6 +4,7 @@
 //! Validation runs before anything is built and reports the first problem as a
 //! [`ScenarioError`] naming the field (a dotted path) and the reason.
 
+pub mod arms;
 mod parse;
 mod plan;
 mod spec;

@@ -1,9 +1,11 @@
 //! A validated scenario, resolved into what the runtime builds from.
 
+use super::arms::{check_wrist, place};
 use super::spec::*;
 use super::validate::validate;
 use crate::error::{CoreError, ScenarioError};
 use crate::graph::CommGraph;
+use crate::plant::manipulator::ManipulatorPlantConfig;
 use crate::plant::{MassSpec, PlantConfig, RobotMount};
 use nalgebra::Vector2;
 
@@ -13,6 +15,8 @@ pub struct Plan {
     pub spec: ScenarioSpec,
     pub graph: CommGraph,
     pub plant: PlantConfig,
+    /// The manipulator world, when the robots have arms (then `plant` is unused).
+    pub arms: Option<ManipulatorPlantConfig>,
     pub steps: u64,
 }
 
@@ -80,11 +84,13 @@ impl Plan {
             physics: spec.execution.physics,
             substeps: spec.execution.physics_substeps,
         };
+        let arms = arm_world(&spec, &plant)?;
         let steps = (spec.duration_s / spec.dt_s).round() as u64;
         Ok(Self {
             spec,
             graph,
             plant,
+            arms,
             steps,
         })
     }
@@ -93,4 +99,45 @@ impl Plan {
     pub fn n(&self) -> usize {
         self.spec.robots.len()
     }
+}
+
+/// Each arm placed on its grasp frame at the initial load pose, and the wrist checked; `None`
+/// for force robots (validation has made sure a team is all one or the other).
+fn arm_world(
+    spec: &ScenarioSpec,
+    plant: &PlantConfig,
+) -> Result<Option<ManipulatorPlantConfig>, ScenarioError> {
+    if spec.robots.iter().all(|r| r.arm.is_none()) {
+        return Ok(None);
+    }
+    let [x, y, th] = spec.initial.pose;
+    let (s, c) = th.sin_cos();
+    let mut mounts = Vec::with_capacity(spec.robots.len());
+    for (i, r) in spec.robots.iter().enumerate() {
+        let Some(arm) = &r.arm else { continue };
+        let [gx, gy] = r.attach_m;
+        let g = [gx, gy, arm.grasp_angle_rad];
+        let target = [
+            x + c * gx - s * gy,
+            y + s * gx + c * gy,
+            th + arm.grasp_angle_rad,
+        ];
+        mounts.push(place(arm, &format!("robots[{i}].arm"), g, target)?);
+    }
+    check_wrist(
+        &spec.grasp,
+        &mounts,
+        spec.dt_s,
+        spec.execution.physics_substeps,
+    )?;
+    Ok(Some(ManipulatorPlantConfig {
+        load_mass_kg: plant.load_mass_kg,
+        load_inertia_kg_m2: plant.load_inertia_kg_m2,
+        load_com_in_body: plant.load_com_in_body,
+        load_pose0: spec.initial.pose,
+        robots: mounts,
+        grasp: spec.grasp,
+        dt_s: spec.dt_s,
+        substeps: spec.execution.physics_substeps,
+    }))
 }

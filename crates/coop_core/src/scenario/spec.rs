@@ -1,8 +1,10 @@
 //! The scenario format. Every struct rejects unknown keys, every physical field carries its unit.
 
+pub use super::arms::ArmSpec;
 use crate::algorithms::franchi::FranchiSpec;
 use crate::algorithms::transport_pi::TransportPiGains;
 use crate::net::ChannelModel;
+use crate::plant::manipulator::GraspSpec;
 use crate::plant::{Friction, Obstacle, Shape};
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +32,9 @@ pub struct ScenarioSpec {
     pub friction: Friction,
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
+    /// How manipulators hold the load (manipulator scenarios only).
+    #[serde(default)]
+    pub grasp: GraspSpec,
     pub duration_s: f64,
     pub dt_s: f64,
     #[serde(default)]
@@ -63,13 +68,17 @@ pub struct PayloadSpec {
     pub com_offset_m: [f64; 2],
 }
 
-/// One robot: where it holds the load (body frame, origin = geometric centre) and its mass.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// One robot: where it holds the load (body frame, origin = geometric centre) and its mass;
+/// for a manipulator, its arm (then `attach_m` is its grasp point and `mass_kg` must be 0: the
+/// arm's bodies carry the mass).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     pub attach_m: [f64; 2],
     #[serde(default)]
     pub mass_kg: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arm: Option<ArmSpec>,
 }
 
 /// Who can talk to whom.
@@ -123,6 +132,16 @@ pub enum AlgorithmSpec {
 }
 
 impl AlgorithmSpec {
+    /// Whether the algorithm drives manipulators (`Some(true)`), force robots
+    /// (`Some(false)`), or either (`None`: consensus, which only talks).
+    #[must_use]
+    pub fn for_arms(&self) -> Option<bool> {
+        match self {
+            AlgorithmSpec::TransportPi(_) | AlgorithmSpec::Franchi(_) => Some(false),
+            AlgorithmSpec::Consensus { .. } => None,
+        }
+    }
+
     #[must_use]
     pub fn kind(&self) -> &'static str {
         match self {
@@ -141,6 +160,12 @@ pub struct NoiseSpec {
     pub velocity_std_m_s: f64,
     /// Standard deviation of each component of the robot's reading of its own applied force.
     pub force_std_n: f64,
+    /// Manipulators: of each joint position reading (rad, or m for a base coordinate).
+    pub joint_pos_std: f64,
+    /// Manipulators: of each joint velocity reading (rad/s, or m/s).
+    pub joint_vel_std: f64,
+    /// Manipulators: of each wrist wrench component (N, and N·m for the moment).
+    pub wrench_std: f64,
 }
 
 /// The payload's state at t = 0.
@@ -169,17 +194,38 @@ pub enum Channel {
     Estimates,
     /// Cumulative per-robot traffic counters: (T, n, 8).
     Network,
+    /// Manipulators: true joint positions and velocities, (T, n, 5) each.
+    Joints,
+    /// Manipulators: commanded generalized forces, (T, n, 5).
+    Torques,
+    /// Manipulators: true wrist wrenches on the load, (T, n, 3).
+    Wrenches,
+    /// Manipulators: base, joints and tip of every arm, (T, n, 4, 2).
+    Arms,
 }
 
 impl Channel {
-    pub const ALL: [Channel; 6] = [
+    pub const ALL: [Channel; 10] = [
         Channel::Payload,
         Channel::Robots,
         Channel::Forces,
         Channel::Velocities,
         Channel::Estimates,
         Channel::Network,
+        Channel::Joints,
+        Channel::Torques,
+        Channel::Wrenches,
+        Channel::Arms,
     ];
+
+    /// Whether a channel belongs to manipulators only (empty for force robots).
+    #[must_use]
+    pub fn arms_only(self) -> bool {
+        matches!(
+            self,
+            Channel::Joints | Channel::Torques | Channel::Wrenches | Channel::Arms
+        )
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -202,6 +248,10 @@ impl Default for RecordSpec {
                 Channel::Forces,
                 Channel::Velocities,
                 Channel::Estimates,
+                Channel::Joints,
+                Channel::Torques,
+                Channel::Wrenches,
+                Channel::Arms,
             ],
             max_bytes: 4 << 30,
         }

@@ -60,6 +60,10 @@ pub fn validate(s: &ScenarioSpec) -> R {
     }
     non_negative("noise.velocity_std_m_s", s.noise.velocity_std_m_s)?;
     non_negative("noise.force_std_n", s.noise.force_std_n)?;
+    non_negative("noise.joint_pos_std", s.noise.joint_pos_std)?;
+    non_negative("noise.joint_vel_std", s.noise.joint_vel_std)?;
+    non_negative("noise.wrench_std", s.noise.wrench_std)?;
+    validate_team_kind(s)?;
     validate_channel(s, n)?;
     finite_all("initial.pose", &s.initial.pose)?;
     finite_all("initial.twist", &s.initial.twist)?;
@@ -201,9 +205,22 @@ fn validate_robots(robots: &[RobotSpec]) -> R {
     if robots.len() > u32::MAX as usize / 2 {
         return err("robots", "too many robots");
     }
+    let arms = robots.iter().filter(|r| r.arm.is_some()).count();
     for (i, r) in robots.iter().enumerate() {
         finite_all(&format!("robots[{i}].attach_m"), &r.attach_m)?;
         non_negative(&format!("robots[{i}].mass_kg"), r.mass_kg)?;
+        if arms > 0 && r.arm.is_none() {
+            return err(
+                format!("robots[{i}].arm"),
+                "a team is all force robots or all manipulators: this one has no arm",
+            );
+        }
+        if r.arm.is_some() && r.mass_kg != 0.0 {
+            return err(
+                format!("robots[{i}].mass_kg"),
+                "a manipulator's mass is in its arm (base_mass_kg, links): leave mass_kg at 0",
+            );
+        }
     }
     // Sort by x so duplicate points are found in O(n log n) even for big teams.
     let mut order: Vec<usize> = (0..robots.len()).collect();
@@ -444,6 +461,7 @@ fn validate_record(s: &ScenarioSpec) -> R {
     let samples = 1 + steps / u64::from(r.every);
     let n = s.robots.len() as u64;
     let probe_width = crate::algorithms::probe_width(&s.algorithm) as u64;
+    let arms = s.robots.iter().any(|r| r.arm.is_some());
     let mut per_sample: u64 = 8 + n; // t, and the liveness of each robot
     for c in &r.channels {
         per_sample += 8 * match c {
@@ -451,6 +469,12 @@ fn validate_record(s: &ScenarioSpec) -> R {
             Channel::Robots | Channel::Forces | Channel::Velocities => 2 * n,
             Channel::Estimates => probe_width * n,
             Channel::Network => 8 * n,
+            // Manipulator channels stay empty for force robots.
+            _ if !arms => 0,
+            Channel::Joints => 2 * crate::model::MAX_DOF as u64 * n,
+            Channel::Torques => crate::model::MAX_DOF as u64 * n,
+            Channel::Wrenches => 3 * n,
+            Channel::Arms => 2 * crate::record::ARM_POINTS as u64 * n,
         };
     }
     let total = samples.saturating_mul(per_sample);
@@ -465,4 +489,31 @@ fn validate_record(s: &ScenarioSpec) -> R {
         );
     }
     Ok(())
+}
+
+/// Force robots and manipulators need different algorithms; manipulators start at rest.
+fn validate_team_kind(s: &ScenarioSpec) -> R {
+    let arms = s.robots.iter().any(|r| r.arm.is_some());
+    let for_arms = s.algorithm.for_arms();
+    match (arms, for_arms) {
+        (true, Some(false)) => err(
+            "algorithm",
+            format!(
+                "`{}` drives force robots, but these robots have arms",
+                s.algorithm.kind()
+            ),
+        ),
+        (false, Some(true)) => err(
+            "robots",
+            format!(
+                "`{}` drives manipulators: every robot needs an `arm`",
+                s.algorithm.kind()
+            ),
+        ),
+        _ if arms && s.initial.twist != [0.0; 3] => err(
+            "initial.twist",
+            "a grasped load starts at rest (the arms' initial velocities are zero)",
+        ),
+        _ => Ok(()),
+    }
 }

@@ -17,11 +17,12 @@ use rapier2d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// How end-effectors hold the load.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum GraspSpec {
     /// A stiff wrist: [`GraspSpec::RIGID`]'s spring (0.1 mm and 0.01 rad of deflection under
     /// 10 N and 10 N·m, about critically damped for kilogram-scale links).
+    #[default]
     Rigid,
     /// No grasp: the arms move freely and the load drifts on its own (identification runs,
     /// tests of the arm dynamics).

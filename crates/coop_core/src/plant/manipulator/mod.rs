@@ -191,6 +191,12 @@ impl ManipulatorPlant {
         sense::arm_points(&self.world, &self.robots[i])
     }
 
+    /// The tip velocity of robot `i` in the world.
+    #[must_use]
+    pub fn tip_velocity(&self, i: usize) -> Vector2<f64> {
+        sense::tip_velocity(&self.world, &self.robots[i])
+    }
+
     /// The tip pose of robot `i` (x, y, φ) as the plant has it.
     #[must_use]
     pub fn tip_pose(&self, i: usize) -> [f64; 3] {

@@ -90,3 +90,11 @@ pub(super) fn tip_pose(world: &PhysicsWorld, r: &RobotBodies) -> [f64; 3] {
     let p = b.position() * Vector::new(r.tip_length_m, 0.0);
     [p.x, p.y, b.rotation().angle()]
 }
+
+/// The end-effector's (tip's) velocity in the world.
+pub(super) fn tip_velocity(world: &PhysicsWorld, r: &RobotBodies) -> Vector2<f64> {
+    let b = &world.bodies[*r.links.last().expect("an arm has links")];
+    let p = b.position() * Vector::new(r.tip_length_m, 0.0);
+    let v = b.velocity_at_point(p);
+    Vector2::new(v.x, v.y)
+}

@@ -4,17 +4,21 @@
 //! [`ExecutionSpec`]); every per-robot random draw comes from that robot's own stream and every
 //! sum over robots is taken serially in id order, so serial and parallel runs are bit-identical.
 
-use crate::agent::{Agent, AgentContext, Command, Local, Oracle, probe_width};
+mod arm_world;
+mod payload_world;
+
+use crate::agent::{Agent, AgentContext, Command, Local, probe_width};
 use crate::algorithms::consensus::ConsensusAgent;
 use crate::algorithms::franchi::{FranchiAgent, FranchiIdealAgent, FranchiMode, FranchiSpec};
 use crate::algorithms::transport_pi::TransportPiAgent;
 use crate::error::CoreError;
 use crate::ids::{Stream, rng_for};
 use crate::net::{NetCounters, Router};
-use crate::plant::PayloadPlant;
 use crate::record::Recording;
-use crate::scenario::{AlgorithmSpec, ExecutionSpec, Plan, ScenarioSpec};
+use crate::scenario::{AlgorithmSpec, ExecutionSpec, NoiseSpec, Plan, ScenarioSpec};
+use arm_world::ArmWorld;
 use nalgebra::Vector2;
+use payload_world::PayloadWorld;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -143,12 +147,30 @@ fn franchi_scenario_warnings(plan: &Plan, f: &FranchiSpec) -> Vec<String> {
     w
 }
 
-/// Each robot's private I/O: its sensor noise stream and what it applied last step.
-struct RobotIo {
+/// Each robot's private I/O: its sensor noise stream and what it commanded last step.
+pub(crate) struct RobotIo {
     rng: ChaCha8Rng,
-    f_applied: Vector2<f64>,
+    cmd: Command,
+    /// The velocity this robot measured (force robots; recorded as `robot_vel`).
     v_meas: Vector2<f64>,
     alive: bool,
+}
+
+/// What the loop needs from a physical world: the payload with force robots
+/// ([`PayloadWorld`]) or the load with manipulators ([`ArmWorld`]).
+pub(crate) trait World: Sync {
+    /// Reads the state once per step, before sensing; `oracle` asks for the truth that
+    /// baseline agents are given ([`Agent::ORACLE`]).
+    fn begin_step(&mut self, alive: &[bool], oracle: bool);
+    /// Robot `i`'s own sensor reading, noise drawn from its own stream.
+    fn sense(&self, i: usize, t_s: f64, io: &mut RobotIo, noise: &NoiseSpec) -> Local;
+    /// Appends this world's channels of one sample (the state read by `begin_step`).
+    fn record(&mut self, rec: &mut Recording, io: &[RobotIo]);
+    /// Applies every robot's command over the control step and advances the world.
+    fn step(&mut self, io: &[RobotIo]);
+    /// Mass and inertia (about its centre of mass) of what the robots move, as the physics
+    /// engine has them.
+    fn mass_properties(&self) -> (f64, f64);
 }
 
 fn use_parallel(exec: &ExecutionSpec, n: usize) -> bool {
@@ -186,19 +208,30 @@ pub fn run_agents<A: Agent>(
 ) -> Result<RunOutput, CoreError> {
     let exec = plan.spec.execution;
     let parallel = use_parallel(&exec, plan.n());
+    let go = |agents: Vec<A>, progress: &mut dyn Progress| match &plan.arms {
+        Some(arms) => run_loop(plan, ArmWorld::new(arms), agents, parallel, progress),
+        None => run_loop(
+            plan,
+            PayloadWorld::new(&plan.plant),
+            agents,
+            parallel,
+            progress,
+        ),
+    };
     if parallel {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(exec.threads as usize)
             .build()
             .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?;
-        pool.install(|| run_loop(plan, agents, true, progress))
+        pool.install(|| go(agents, progress))
     } else {
-        run_loop(plan, agents, false, progress)
+        go(agents, progress)
     }
 }
 
-fn run_loop<A: Agent>(
+fn run_loop<A: Agent, W: World>(
     plan: &Plan,
+    mut world: W,
     mut agents: Vec<A>,
     parallel: bool,
     progress: &mut dyn Progress,
@@ -208,14 +241,13 @@ fn run_loop<A: Agent>(
     let dt = spec.dt_s;
     let rounds = spec.rounds_per_step;
     let noise = spec.noise;
-    let mut plant = PayloadPlant::new(&plan.plant);
     let mut router: Router<A::Msg> = Router::new(plan.graph.clone(), &spec.channel, spec.seed)?
         .parallel(parallel)
         .wire_roundtrip(spec.execution.wire_roundtrip);
     let mut io: Vec<RobotIo> = (0..n)
         .map(|i| RobotIo {
             rng: rng_for(spec.seed, Stream::SensorNoise, i as u64),
-            f_applied: Vector2::zeros(),
+            cmd: Command::Idle,
             v_meas: Vector2::zeros(),
             alive: true,
         })
@@ -223,9 +255,6 @@ fn run_loop<A: Agent>(
     let width = probe_width::<A>();
     let mut rec = Recording::new(n, &spec.record, A::PROBES);
     let mut probe_row = vec![0.0; n * width];
-    let mut points = vec![Vector2::zeros(); n];
-    let mut forces = vec![Vector2::zeros(); n];
-    let mut vels = vec![Vector2::zeros(); n];
     let mut alive = vec![true; n];
     let every = u64::from(spec.record.every);
     let tick_every = (plan.steps / 200).max(1);
@@ -233,40 +262,19 @@ fn run_loop<A: Agent>(
 
     for k in 0..=plan.steps {
         let t_s = k as f64 * dt;
-        let snap = plant.snapshot();
-        // Sense: each robot reads its own contact point, with noise from its own stream.
-        let mounts = plant.mounts();
-        let truth = if A::ORACLE {
-            for (i, m) in mounts.iter().enumerate() {
-                points[i] = snap.point_in_world(&m.attach_in_body);
-                alive[i] = router.alive(i as u32, t_s);
-            }
-            Some(Truth::new(&plant, &snap, &points, &alive))
-        } else {
-            None
-        };
+        for (i, a) in alive.iter_mut().enumerate() {
+            *a = router.alive(i as u32, t_s);
+        }
+        world.begin_step(&alive, A::ORACLE);
+        // Sense: each robot reads its own sensors, with noise from its own stream.
+        let w = &world;
         for_each_robot(parallel, &mut agents, &mut io, |i, agent, r| {
-            r.alive = router.alive(i as u32, t_s);
+            r.alive = alive[i];
             if !r.alive {
                 r.v_meas = Vector2::repeat(f64::NAN);
                 return;
             }
-            let p = snap.point_in_world(&mounts[i].attach_in_body);
-            let mut v = snap.velocity_at(&p);
-            let mut f = r.f_applied;
-            if noise.velocity_std_m_s > 0.0 {
-                v += noise.velocity_std_m_s * gaussian2(&mut r.rng);
-            }
-            if noise.force_std_n > 0.0 {
-                f += noise.force_std_n * gaussian2(&mut r.rng);
-            }
-            r.v_meas = v;
-            agent.sense(&Local {
-                t_s,
-                v_contact_in_world: v,
-                f_applied_in_world: f,
-                oracle: truth.as_ref().map(|t| t.for_robot(&points[i])),
-            });
+            agent.sense(&w.sense(i, t_s, r, &noise));
         });
         // Communicate: R synchronous rounds (the router skips crashed robots).
         for r in 0..rounds {
@@ -278,25 +286,10 @@ fn run_loop<A: Agent>(
         }
         // Act.
         for_each_robot(parallel, &mut agents, &mut io, |_, agent, r| {
-            r.f_applied = if r.alive {
-                match agent.act() {
-                    Command::Force(f) => f,
-                    Command::Idle => Vector2::zeros(),
-                }
-            } else {
-                Vector2::zeros()
-            };
+            r.cmd = if r.alive { agent.act() } else { Command::Idle };
         });
-        for (i, r) in io.iter().enumerate() {
-            forces[i] = r.f_applied;
-            vels[i] = r.v_meas;
-            alive[i] = r.alive;
-        }
         // Record.
         if k % every == 0 || k == plan.steps {
-            for (i, m) in plant.mounts().iter().enumerate() {
-                points[i] = snap.point_in_world(&m.attach_in_body);
-            }
             if width > 0 {
                 for (i, a) in agents.iter().enumerate() {
                     let row = &mut probe_row[i * width..(i + 1) * width];
@@ -307,22 +300,14 @@ fn run_loop<A: Agent>(
                     }
                 }
             }
-            rec.push(
-                t_s,
-                &snap,
-                &points,
-                &vels,
-                &forces,
-                &alive,
-                &probe_row,
-                |i| router.counters(i as u32),
-            );
+            rec.push(t_s, &alive, &probe_row, |i| router.counters(i as u32));
+            world.record(&mut rec, &io);
         }
         if k == plan.steps {
             break;
         }
-        // Step the world (forces summed serially in robot order).
-        plant.apply_and_step(&forces);
+        // Step the world (inputs summed serially in robot order).
+        world.step(&io);
         if k % tick_every == 0 && !progress.tick(k, plan.steps) {
             cancelled = true;
             break;
@@ -336,14 +321,15 @@ fn run_loop<A: Agent>(
         warnings
             .push("the run was cancelled before its end: the recording stops early".to_string());
     }
+    let (total_mass_kg, total_inertia_kg_m2) = world.mass_properties();
     Ok(RunOutput {
         recording: rec,
         net_totals: (0..n).map(|i| router.counters(i as u32)).collect(),
         state_bytes: agents.iter().map(Agent::state_bytes).collect(),
         warnings,
         steps: plan.steps,
-        total_mass_kg: plant.total_mass_kg(),
-        total_inertia_kg_m2: plant.total_inertia_kg_m2(),
+        total_mass_kg,
+        total_inertia_kg_m2,
         cancelled,
     })
 }
@@ -387,61 +373,6 @@ fn collect_reports<A: Agent>(agents: &[A]) -> Vec<String> {
         .collect()
 }
 
-/// The true load state of one step, for baseline agents ([`Agent::ORACLE`]).
-struct Truth {
-    mass_kg: f64,
-    inertia_kg_m2: f64,
-    n: usize,
-    p_g: Vector2<f64>,
-    sum_z2_m2: f64,
-    com: Vector2<f64>,
-    v_com: Vector2<f64>,
-    omega: f64,
-}
-
-impl Truth {
-    fn new(
-        plant: &PayloadPlant,
-        snap: &crate::plant::BodySnapshot,
-        points: &[Vector2<f64>],
-        alive: &[bool],
-    ) -> Self {
-        let live: Vec<&Vector2<f64>> = points
-            .iter()
-            .zip(alive)
-            .filter_map(|(p, a)| a.then_some(p))
-            .collect();
-        let n = live.len();
-        let p_g = live.iter().copied().sum::<Vector2<f64>>() / n.max(1) as f64;
-        let sum_z2_m2 = live.iter().map(|p| (*p - p_g).norm_squared()).sum();
-        Self {
-            mass_kg: plant.total_mass_kg(),
-            inertia_kg_m2: plant.total_inertia_kg_m2(),
-            n,
-            p_g,
-            sum_z2_m2,
-            com: snap.com_in_world,
-            v_com: snap.v_com_in_world,
-            omega: snap.omega_rad_s,
-        }
-    }
-
-    fn for_robot(&self, p_i: &Vector2<f64>) -> Oracle {
-        let z_c = self.p_g - self.com;
-        Oracle {
-            mass_kg: self.mass_kg,
-            inertia_kg_m2: self.inertia_kg_m2,
-            n: self.n,
-            sum_z2_m2: self.sum_z2_m2,
-            v_com_in_world: self.v_com,
-            omega_rad_s: self.omega,
-            z_i_in_world: p_i - self.p_g,
-            z_c_in_world: z_c,
-            v_mean_in_world: self.v_com + self.omega * crate::plant::convert::perp(&z_c),
-        }
-    }
-}
-
-fn gaussian2(rng: &mut ChaCha8Rng) -> Vector2<f64> {
+pub(crate) fn gaussian2(rng: &mut ChaCha8Rng) -> Vector2<f64> {
     Vector2::new(rng.sample(StandardNormal), rng.sample(StandardNormal))
 }
