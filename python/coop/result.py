@@ -11,6 +11,13 @@ Shapes (T samples, n robots):
 - ``robots.alive``: (T, n) bool
 - ``estimates[name]``: (T, n, width) each agent's probe
 - ``network.series``: (T, n, 8) cumulative counters; ``network.totals``: (n, 8)
+
+Manipulators (robots with arms) add ``arms``, NaN past a robot's dof or links: ``arms.q``,
+``arms.qd`` (T, n, 5) true generalized coordinates and velocities (base x, y for a free base,
+then joint angles); ``arms.tau`` (T, n, 5) commanded generalized forces; ``arms.wrench`` (T, n, 3)
+the true wrench each end-effector applies on the load (f_x, f_y, moment about the grasp point);
+``arms.points`` (T, n, 4, 2) base, joints and tip. For them ``robots.pos`` is the tip,
+``robots.vel`` its true velocity and ``robots.force`` the wrench's force.
 """
 
 from __future__ import annotations
@@ -25,7 +32,9 @@ import numpy as np
 from .errors import CoopError, NotRecorded
 
 _ARRAYS = ("t", "payload_pose", "payload_com", "payload_twist", "robot_pos", "robot_force", "robot_vel",
-           "alive", "network", "net_totals", "state_bytes")
+           "alive", "network", "net_totals", "state_bytes", "joint_q", "joint_qd", "joint_tau", "wrench",
+           "arm_points")
+_ARM_KEYS = {"q": "joint_q", "qd": "joint_qd", "tau": "joint_tau", "wrench": "wrench", "points": "arm_points"}
 
 
 class _Channel(SimpleNamespace):
@@ -76,6 +85,7 @@ class Result:
         rb = {k: data[f"robot_{k}"] for k in ("pos", "force", "vel") if f"robot_{k}" in data}
         rb["alive"] = data["alive"].astype(bool) if data["alive"].dtype != bool else data["alive"]
         self.robots = _Channel(**rb)
+        self.arms = _Channel(**{k: data[v] for k, v in _ARM_KEYS.items() if v in data})
         self.network = NetworkStats(data["net_totals"], list(data["net_fields"]), data.get("network"),
                                     int(self.meta["steps"]), int(self.scenario.get("rounds_per_step", 1)))
         self.state_bytes: np.ndarray = data["state_bytes"]

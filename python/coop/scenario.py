@@ -59,9 +59,14 @@ class Payload:
                              mass_kg, inertia_kg_m2, density_kg_m2, com_offset_m)
 
 
-def Noise(velocity_std_m_s: float = 0.0, force_std_n: float = 0.0) -> dict:
-    """Gaussian sensor noise per component, from each robot's own seeded stream."""
-    return {"velocity_std_m_s": float(velocity_std_m_s), "force_std_n": float(force_std_n)}
+def Noise(velocity_std_m_s: float = 0.0, force_std_n: float = 0.0, joint_pos_std: float = 0.0,
+          joint_vel_std: float = 0.0, wrench_std: float = 0.0) -> dict:
+    """Gaussian sensor noise per component, from each robot's own seeded stream. Force robots:
+    contact velocity, own force. Manipulators: joint positions (rad, or m for the base), joint
+    velocities, wrist wrench (N, N·m)."""
+    return {"velocity_std_m_s": float(velocity_std_m_s), "force_std_n": float(force_std_n),
+            "joint_pos_std": float(joint_pos_std), "joint_vel_std": float(joint_vel_std),
+            "wrench_std": float(wrench_std)}
 
 
 def LinkFailure(a: int, b: int, t0_s: float, t1_s: float) -> dict:
@@ -101,7 +106,8 @@ def Box(center_m: Sequence[float], half_extents_m: Sequence[float], angle_rad: f
 
 def Record(every: int = 1, channels: Sequence[str] | None = None, max_bytes: int | None = None) -> dict:
     """What to keep: one sample every ``every`` steps, of ``channels`` (payload, robots,
-    forces, velocities, estimates, network). t = 0 and the last instant are always kept."""
+    forces, velocities, estimates, network; manipulators also joints, torques, wrenches, arms).
+    t = 0 and the last instant are always kept."""
     d: dict[str, Any] = {"every": int(every)}
     if channels is not None:
         d["channels"] = list(channels)
@@ -117,12 +123,13 @@ class Scenario:
                  graph: dict | None = None, noise: dict | None = None, channel: dict | None = None,
                  rounds_per_step: int = 1, initial: dict | None = None, friction: dict | None = None,
                  obstacles: Sequence[dict] = (), seed: int = 0, record: dict | None = None,
-                 execution: dict | None = None, name: str = "") -> None:
+                 execution: dict | None = None, name: str = "", grasp: dict | None = None) -> None:
         d: dict[str, Any] = {"name": name, "payload": payload, "robots": list(robots), "algorithm": algorithm,
                              "duration_s": float(duration_s), "dt_s": float(dt_s), "rounds_per_step": int(rounds_per_step),
                              "seed": int(seed), "obstacles": list(obstacles)}
         for key, val in (("graph", graph), ("noise", noise), ("channel", channel), ("initial", initial),
-                         ("friction", friction), ("record", record), ("execution", execution)):
+                         ("friction", friction), ("record", record), ("execution", execution),
+                         ("grasp", grasp)):
             if val is not None:
                 d[key] = val
         self._d = d

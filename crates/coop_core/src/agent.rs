@@ -96,6 +96,13 @@ pub trait Agent: Send {
     /// The estimates this agent reports, in the order `probe` writes them.
     const PROBES: &'static [ProbeSpec];
 
+    /// The probes of a team of `n`: [`Agent::PROBES`], unless an agent's estimates grow with the
+    /// team (an agent that estimates every robot's state reports all of it).
+    #[must_use]
+    fn probe_specs(_n: usize) -> Vec<ProbeSpec> {
+        Self::PROBES.to_vec()
+    }
+
     /// Whether the runtime hands this agent the truth ([`Local::oracle`]). Only baselines that
     /// are defined by perfect knowledge say yes; a decentralized agent never does.
     const ORACLE: bool = false;
@@ -111,7 +118,7 @@ pub trait Agent: Send {
 
     fn act(&mut self) -> Command;
 
-    /// Writes the probes (total width = sum of `PROBES` widths) into `out`.
+    /// Writes the probes (total width = sum of the `probe_specs` widths) into `out`.
     fn probe(&self, out: &mut [f64]);
 
     /// Things the user must know about this agent's result (an estimate that never became
@@ -124,8 +131,8 @@ pub trait Agent: Send {
     }
 }
 
-/// Total probe width of an agent type.
+/// Total probe width of an agent type in a team of `n`.
 #[must_use]
-pub fn probe_width<A: Agent>() -> usize {
-    A::PROBES.iter().map(|p| p.width).sum()
+pub fn probe_width<A: Agent>(n: usize) -> usize {
+    A::probe_specs(n).iter().map(|p| p.width).sum()
 }

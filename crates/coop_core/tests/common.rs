@@ -115,3 +115,60 @@ pub fn franchi(n: usize, sigma: f64, seed: u64) -> ScenarioSpec {
     s.seed = seed;
     s
 }
+
+/// Section VII's planar analogue: `n` mobile manipulators (free base, three links) around a
+/// 3 kg square load, grasping it at 0.2 m from its centre with the tool pointing inwards,
+/// bases 1 m out; a compliant wrist; dt = 1 ms.
+pub fn manipulators(n: usize, algorithm: AlgorithmSpec, duration_s: f64) -> ScenarioSpec {
+    use coop_core::model::{BaseKind, LinkParams};
+    use coop_core::plant::manipulator::GraspSpec;
+    let link = |l: f64, m: f64| LinkParams {
+        length_m: l,
+        mass_kg: m,
+        com_m: l / 2.0,
+        inertia_kg_m2: m * l * l / 12.0,
+        friction_n_m_s: 0.5,
+    };
+    let robots = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            RobotSpec {
+                attach_m: [0.2 * a.cos(), 0.2 * a.sin()],
+                mass_kg: 0.0,
+                arm: Some(ArmSpec {
+                    base: BaseKind::Free,
+                    base_m: [1.0 * a.cos(), 1.0 * a.sin()],
+                    base_angle_rad: a + std::f64::consts::PI,
+                    base_mass_kg: 20.0,
+                    base_friction_n_s_m: 5.0,
+                    links: vec![link(0.5, 3.0), link(0.4, 2.0), link(0.2, 1.0)],
+                    grasp_angle_rad: a + std::f64::consts::PI,
+                    joint_guess_rad: None,
+                }),
+            }
+        })
+        .collect();
+    let mut s = consensus(n, GraphSpec::Line, None, 1);
+    s.payload = PayloadSpec {
+        shape: coop_core::plant::Shape::Box {
+            half_extents_m: [0.2, 0.2],
+        },
+        mass_kg: Some(3.0),
+        inertia_kg_m2: Some(0.1),
+        density_kg_m2: None,
+        com_offset_m: [0.0, 0.0],
+    };
+    s.robots = robots;
+    s.algorithm = algorithm;
+    s.grasp = GraspSpec::Compliant {
+        stiffness_n_per_m: 2e4,
+        damping_n_s_per_m: 300.0,
+        stiffness_n_m_per_rad: 500.0,
+        damping_n_m_s_per_rad: 5.0,
+    };
+    s.dt_s = 1e-3;
+    s.duration_s = duration_s;
+    s.rounds_per_step = 1;
+    s.execution.physics_substeps = 4;
+    s
+}

@@ -39,6 +39,24 @@ pub fn to_python<'py>(py: Python<'py>, plan: &Plan, out: RunOutput) -> PyResult<
     if vels {
         d.set_item("robot_vel", arr(py, r.robot_vel, &[t, n, 2])?)?;
     }
+    // Manipulator channels: present only when the robots have arms.
+    if plan.arms.is_some() {
+        use coop_core::model::MAX_DOF;
+        if has(C::Joints) {
+            d.set_item("joint_q", arr(py, r.joint_q, &[t, n, MAX_DOF])?)?;
+            d.set_item("joint_qd", arr(py, r.joint_qd, &[t, n, MAX_DOF])?)?;
+        }
+        if has(C::Torques) {
+            d.set_item("joint_tau", arr(py, r.joint_tau, &[t, n, MAX_DOF])?)?;
+        }
+        if has(C::Wrenches) {
+            d.set_item("wrench", arr(py, r.wrench, &[t, n, 3])?)?;
+        }
+        if has(C::Arms) {
+            let k = coop_core::record::ARM_POINTS;
+            d.set_item("arm_points", arr(py, r.arm_points, &[t, n, k, 2])?)?;
+        }
+    }
     d.set_item("alive", r.alive.into_pyarray(py).reshape(vec![t, n])?)?;
     let est = PyDict::new(py);
     for e in r.estimates {

@@ -5,6 +5,7 @@ pub mod centroid;
 pub mod consensus;
 pub mod dynamic_consensus;
 pub mod filtered_lls;
+pub mod finite_time;
 pub mod lowpass;
 pub mod pi_consensus;
 pub mod push_sum;

@@ -121,7 +121,7 @@ pub fn place(
     let e = error(&q);
     if e.fixed_rows::<2>(0).norm() > 1e-9 || e[2].abs() > 1e-9 {
         return Err(ScenarioError::new(
-            format!("{path}"),
+            path.to_string(),
             format!(
                 "the arm cannot reach its grasp point: the closest tool pose found is {:.3e} m and {:.3e} rad away \
                  (move base_m, change the links or joint_guess_rad)",

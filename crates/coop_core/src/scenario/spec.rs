@@ -1,6 +1,7 @@
 //! The scenario format. Every struct rejects unknown keys, every physical field carries its unit.
 
 pub use super::arms::ArmSpec;
+use crate::algorithms::el_observer::ElObserverSpec;
 use crate::algorithms::franchi::FranchiSpec;
 use crate::algorithms::transport_pi::TransportPiGains;
 use crate::net::ChannelModel;
@@ -123,6 +124,9 @@ pub enum AlgorithmSpec {
     TransportPi(TransportPiGains),
     /// Franchi et al.: estimate the unknown load from contact velocities, then track.
     Franchi(FranchiSpec),
+    /// The distributed-observer paper: finite-time reference estimate, global state observer,
+    /// adaptive control, internal-force estimation and interaction control (manipulators).
+    ElObserver(ElObserverSpec),
     /// Metropolis average consensus of one value per robot. `values` gives each robot's
     /// initial value; without it each robot draws its own uniformly in [0, 1) from its seed.
     Consensus {
@@ -138,6 +142,7 @@ impl AlgorithmSpec {
     pub fn for_arms(&self) -> Option<bool> {
         match self {
             AlgorithmSpec::TransportPi(_) | AlgorithmSpec::Franchi(_) => Some(false),
+            AlgorithmSpec::ElObserver(_) => Some(true),
             AlgorithmSpec::Consensus { .. } => None,
         }
     }
@@ -147,6 +152,7 @@ impl AlgorithmSpec {
         match self {
             AlgorithmSpec::TransportPi(_) => "transport_pi",
             AlgorithmSpec::Franchi(_) => "franchi",
+            AlgorithmSpec::ElObserver(_) => "el_observer",
             AlgorithmSpec::Consensus { .. } => "consensus",
         }
     }

@@ -298,6 +298,7 @@ fn validate_algorithm(a: &AlgorithmSpec, n: u32) -> R {
             finite_all("algorithm.v_des_m_s", v_des_m_s)
         }
         AlgorithmSpec::Franchi(_) => Ok(()),
+        AlgorithmSpec::ElObserver(e) => validate_el_observer(e, n),
         AlgorithmSpec::Consensus { values } => {
             if let Some(v) = values {
                 if v.len() != n as usize {
@@ -460,7 +461,7 @@ fn validate_record(s: &ScenarioSpec) -> R {
     let steps = (s.duration_s / s.dt_s).round() as u64;
     let samples = 1 + steps / u64::from(r.every);
     let n = s.robots.len() as u64;
-    let probe_width = crate::algorithms::probe_width(&s.algorithm) as u64;
+    let probe_width = crate::algorithms::probe_width(&s.algorithm, n as usize) as u64;
     let arms = s.robots.iter().any(|r| r.arm.is_some());
     let mut per_sample: u64 = 8 + n; // t, and the liveness of each robot
     for c in &r.channels {
@@ -516,4 +517,94 @@ fn validate_team_kind(s: &ScenarioSpec) -> R {
         ),
         _ => Ok(()),
     }
+}
+
+/// The `el_observer` section: who knows the reference, the desired internal wrenches, the
+/// errors, the gains.
+fn validate_el_observer(e: &crate::algorithms::el_observer::ElObserverSpec, n: u32) -> R {
+    if e.leaders.is_empty() {
+        return err(
+            "algorithm.leaders",
+            "the reference is known to no robot: name at least one",
+        );
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for (k, &l) in e.leaders.iter().enumerate() {
+        if l >= n {
+            return err(
+                format!("algorithm.leaders[{k}]"),
+                format!("robot {l} does not exist (robots are 0..{n})"),
+            );
+        }
+        if !seen.insert(l) {
+            return err(
+                format!("algorithm.leaders[{k}]"),
+                format!("robot {l} is listed twice"),
+            );
+        }
+    }
+    let r = &e.reference;
+    finite_all("algorithm.reference.from", &r.from)?;
+    finite_all("algorithm.reference.to", &r.to)?;
+    non_negative("algorithm.reference.t0_s", r.t0_s)?;
+    positive("algorithm.reference.duration_s", r.duration_s)?;
+    for (name, v) in [
+        ("internal_wrench_desired", e.internal_wrench_desired.len()),
+        ("grasp_offset_error_m", e.grasp_offset_error_m.len()),
+    ] {
+        if v != 0 && v != n as usize {
+            return err(
+                format!("algorithm.{name}"),
+                format!("needs one entry per robot ({n}) or none, got {v}"),
+            );
+        }
+    }
+    let mut sum = [0.0; 3];
+    let mut scale = 0.0;
+    for (i, h) in e.internal_wrench_desired.iter().enumerate() {
+        finite_all(&format!("algorithm.internal_wrench_desired[{i}]"), h)?;
+        for c in 0..3 {
+            sum[c] += h[c];
+            scale += h[c].abs();
+        }
+    }
+    if sum.iter().any(|s| s.abs() > 1e-9 * (1.0 + scale)) {
+        return err(
+            "algorithm.internal_wrench_desired",
+            format!(
+                "internal wrenches must sum to zero (they would move the load otherwise): the sum is {sum:?}"
+            ),
+        );
+    }
+    for (i, d) in e.grasp_offset_error_m.iter().enumerate() {
+        finite_all(&format!("algorithm.grasp_offset_error_m[{i}]"), d)?;
+    }
+    finite("algorithm.model_error", e.model_error)?;
+    if !(0.0..0.9).contains(&e.model_error) {
+        return err(
+            "algorithm.model_error",
+            format!("must be in [0, 0.9), got {}", e.model_error),
+        );
+    }
+    let g = &e.gains;
+    for (name, v) in [
+        ("k_o", g.k_o),
+        ("k_c", g.k_c),
+        ("k_1", g.k_1),
+        ("k_2", g.k_2),
+        ("boundary_layer", g.boundary_layer),
+        ("k_q", g.k_q),
+        ("epsilon", g.epsilon),
+    ] {
+        positive(&format!("algorithm.gains.{name}"), v)?;
+    }
+    for (name, v) in [
+        ("k_pi", g.k_pi),
+        ("k_n", g.k_n),
+        ("k_momentum", g.k_momentum),
+        ("k_f", g.k_f),
+    ] {
+        non_negative(&format!("algorithm.gains.{name}"), v)?;
+    }
+    Ok(())
 }

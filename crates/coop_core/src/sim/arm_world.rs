@@ -102,14 +102,13 @@ impl World for ArmWorld {
         s.tips.clear();
         s.tip_vels.clear();
         s.forces.clear();
-        for i in 0..n {
-            let r = &self.readings[i];
+        for (i, (r, io_i)) in self.readings.iter().zip(io).enumerate().take(n) {
             let pad = |out: &mut Vec<f64>, v: &[f64; MAX_DOF]| {
                 out.extend((0..MAX_DOF).map(|k| if k < r.dof { v[k] } else { f64::NAN }));
             };
             pad(&mut s.q, &r.q);
             pad(&mut s.qd, &r.qd);
-            pad(&mut s.tau, &tau_of(&io[i].cmd));
+            pad(&mut s.tau, &tau_of(&io_i.cmd));
             let h = self.plant.wrist_wrench(i);
             s.wrench.extend_from_slice(&h);
             s.forces.push(Vector2::new(h[0], h[1]));

@@ -99,6 +99,21 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
             out.warnings.extend(franchi_scenario_warnings(plan, f));
             Ok(out)
         }
+        AlgorithmSpec::ElObserver(e) => {
+            use crate::algorithms::el_observer::{ElObserverAgent, build};
+            build::check(plan, e)?;
+            let agents = (0..n)
+                .map(|i| {
+                    ElObserverAgent::new(
+                        &agent_context(plan, i),
+                        build::config(plan, e, i as usize),
+                    )
+                })
+                .collect();
+            let mut out = run_agents(plan, agents, progress)?;
+            out.warnings.extend(build::warnings(plan, e));
+            Ok(out)
+        }
         AlgorithmSpec::Consensus { values } => {
             let agents = (0..n)
                 .map(|i| {
@@ -252,8 +267,8 @@ fn run_loop<A: Agent, W: World>(
             alive: true,
         })
         .collect();
-    let width = probe_width::<A>();
-    let mut rec = Recording::new(n, &spec.record, A::PROBES);
+    let width = probe_width::<A>(n);
+    let mut rec = Recording::new(n, &spec.record, &A::probe_specs(n));
     let mut probe_row = vec![0.0; n * width];
     let mut alive = vec![true; n];
     let every = u64::from(spec.record.every);
