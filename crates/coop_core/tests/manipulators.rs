@@ -6,10 +6,51 @@ mod common;
 use coop_core::scenario::AlgorithmSpec;
 use coop_core::sim::{Silent, run};
 
+/// Arms that apply nothing, grasping a load at rest, hold it where it is: nothing moves (the
+/// placement put every tool exactly on its grasp frame, so no wrist spring is stretched), and
+/// every manipulator channel has its documented shape.
 #[test]
 fn idle_arms_hold_the_load_still() {
     let s = common::manipulators(4, AlgorithmSpec::Consensus { values: None }, 0.5);
     let out = run(s, &mut Silent).unwrap();
     let r = &out.recording;
-    println!("{:?}", &r.payload_pose[r.payload_pose.len() - 3..]);
+    let (t, n) = (r.len(), 4);
+    for (k, v) in r.payload_pose.iter().enumerate() {
+        assert!(v.abs() < 1e-12, "pose component {k}: {v}");
+    }
+    for (k, w) in r.wrench.iter().enumerate() {
+        assert!(w.abs() < 1e-9, "wrench component {k}: {w}");
+    }
+    assert_eq!(r.joint_q.len(), t * n * coop_core::model::MAX_DOF);
+    assert_eq!(r.joint_qd.len(), t * n * coop_core::model::MAX_DOF);
+    assert_eq!(r.joint_tau.len(), t * n * coop_core::model::MAX_DOF);
+    assert_eq!(r.wrench.len(), t * n * 3);
+    assert_eq!(
+        r.arm_points.len(),
+        t * n * coop_core::record::ARM_POINTS * 2
+    );
+    // The tip (last outline point) sits on the grasp point: 0.2 m from the centre.
+    let tip =
+        &r.arm_points[2 * (coop_core::record::ARM_POINTS - 1)..2 * coop_core::record::ARM_POINTS];
+    assert!(
+        (tip[0] - 0.2).abs() < 1e-9 && tip[1].abs() < 1e-9,
+        "{tip:?}"
+    );
+}
+
+/// A team is all force robots or all manipulators, and a manipulator's mass is its arm's.
+#[test]
+fn mixed_teams_and_point_masses_on_arms_are_refused() {
+    let mut s = common::manipulators(3, AlgorithmSpec::Consensus { values: None }, 0.1);
+    s.robots[1].arm = None;
+    let e = coop_core::scenario::Plan::build(s).unwrap_err().to_string();
+    assert!(e.starts_with("robots[1].arm"), "{e}");
+    let mut s = common::manipulators(3, AlgorithmSpec::Consensus { values: None }, 0.1);
+    s.robots[0].mass_kg = 1.0;
+    let e = coop_core::scenario::Plan::build(s).unwrap_err().to_string();
+    assert!(e.starts_with("robots[0].mass_kg"), "{e}");
+    let mut s = common::manipulators(3, AlgorithmSpec::Consensus { values: None }, 0.1);
+    s.initial.twist = [0.1, 0.0, 0.0];
+    let e = coop_core::scenario::Plan::build(s).unwrap_err().to_string();
+    assert!(e.starts_with("initial.twist"), "{e}");
 }

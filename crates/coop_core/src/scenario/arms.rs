@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct ArmSpec {
     pub base: BaseKind,
-    /// Where a fixed base is bolted, or where a free base starts (it may move a little when
-    /// the arm is placed on its grasp point: the smallest motion that reaches it).
+    /// Where a fixed base is bolted, or where a free base starts: the arm's joints are solved
+    /// so that the tool reaches the grasp point from here (the base does not move for it).
     pub base_m: [f64; 2],
     /// Constant base orientation ψ_b.
     #[serde(default)]
@@ -51,9 +51,11 @@ impl ArmSpec {
     }
 }
 
-/// Places robot `i`'s arm on its grasp frame (world pose `target`): Gauss–Newton with
-/// minimum-norm steps from the guess, so the result is the configuration nearest the guess.
-/// Fails, naming the field, when the tool cannot reach the grasp frame.
+/// Places robot `i`'s arm on its grasp frame (world pose `target`) with its base at `base_m`:
+/// damped Gauss–Newton on the arm's joints from the guess, so the result is the configuration
+/// nearest the guess (the elbow the guess picks). Fails, naming the field, when the tool
+/// cannot reach the grasp frame from there (out of reach, or too few links to set both the
+/// position and the angle).
 pub fn place(
     spec: &ArmSpec,
     path: &str,
@@ -111,12 +113,16 @@ pub fn place(
         if e.norm() < 1e-13 {
             break;
         }
-        let j: DMatrix<f64> =
-            DMatrix::from_iterator(3, arm.dof(), arm.jacobian(q.as_slice()).iter().copied());
-        // Damped minimum-norm step: Jᵀ (J Jᵀ + λ² I)⁻¹ e.
+        // The base stays at base_m: only the arm's joints move (columns nb..).
+        let full = arm.jacobian(q.as_slice());
+        let j: DMatrix<f64> = DMatrix::from_fn(3, k, |r, c| full[(r, nb + c)]);
+        // Damped least-squares step: Jᵀ (J Jᵀ + λ² I)⁻¹ e (minimum norm when redundant).
         let jjt = &j * j.transpose() + DMatrix::identity(3, 3) * 1e-10;
         let Some(inv) = jjt.try_inverse() else { break };
-        q += j.transpose() * inv * DVector::from_column_slice(e.as_slice());
+        let step = j.transpose() * inv * DVector::from_column_slice(e.as_slice());
+        for c in 0..k {
+            q[nb + c] += step[c];
+        }
     }
     let e = error(&q);
     if e.fixed_rows::<2>(0).norm() > 1e-9 || e[2].abs() > 1e-9 {

@@ -67,7 +67,7 @@ pub fn check(plan: &Plan, spec: &ElObserverSpec) -> Result<(), ScenarioError> {
             return Err(ScenarioError::new(
                 "algorithm.gains.k_q",
                 format!(
-                    "k_q·dt/m_min = {k:.2} for robot {i} (m_min = {m_min:.4} kg·m², its smallest model inertia):                      explicit velocity feedback needs < {KAPPA_STABILITY}; use k_q < {:.1} or a smaller dt_s",
+                    "k_q·dt/m_min = {k:.2} for robot {i} (m_min = {m_min:.4} kg·m², its smallest model inertia): explicit velocity feedback needs < {KAPPA_STABILITY}; use k_q < {:.1} or a smaller dt_s",
                     KAPPA_STABILITY * m_min / dt
                 ),
             ));

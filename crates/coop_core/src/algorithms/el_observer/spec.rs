@@ -64,9 +64,9 @@ pub struct ElObserverGains {
     /// K_π = k_pi·I of the parameter update (25).
     pub k_pi: f64,
     /// k_q of the control law (24). The paper uses 80 on 6-DOF industrial arms; explicit
-    /// velocity feedback of gain k on an inertia m is stable only for k·dt/m < 2, and the
-    /// planar arms' smallest inertia (≈ 0.01 kg·m² at the wrist) at dt = 1 ms allows ≈ 15:
-    /// default 10 (validation refuses a k_q that breaks the bound).
+    /// velocity feedback of gain k on an inertia m is stable only for k·dt/m < 2; with the
+    /// planar arms' smallest model inertia (≈ 0.0065 kg·m²) at dt = 1 ms validation allows
+    /// k_q·dt/m < 1.5, i.e. k_q < 9.7: default 8.
     pub k_q: f64,
     /// k_n of the null-space term (50).
     pub k_n: f64,
@@ -90,7 +90,7 @@ impl Default for ElObserverGains {
             k_2: 2.0,
             boundary_layer: 1e-3,
             k_pi: 150.0,
-            k_q: 10.0,
+            k_q: 8.0,
             k_n: 5.0,
             k_momentum: 30.0,
             k_f: 0.01,
