@@ -19,10 +19,10 @@ from ._coop import __version__
 from .errors import CoopError, InternalError, NotRecorded, RouteError, ScenarioError, WireError
 from .result import NetworkStats, Result, load
 from .runner import ProgressBar, run, sweep
-from .scenario import Box, Channel, Crash, Friction, LinkFailure, Noise, Payload, Record, Scenario, Wall
+from .scenario import Box, Channel, Crash, Friction, Grasp, LinkFailure, Noise, Payload, Record, Scenario, Wall
 
 __all__ = [
-    "Box", "Channel", "CoopError", "Crash", "Friction", "InternalError", "LinkFailure",
+    "Box", "Channel", "CoopError", "Crash", "Friction", "Grasp", "InternalError", "LinkFailure",
     "NetworkStats", "Noise", "NotRecorded", "Payload", "ProgressBar", "Record", "Result", "RouteError", "Scenario",
     "ScenarioError", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",
     "robots", "run", "sweep",

@@ -54,3 +54,35 @@ FRANCHI_NOISY: dict[str, dict[str, float]] = {
     "estimator": {"axis_gain": 0.05, "omega_gain": 0.05, "observer_k_e": 32.0, "min_rel_speed_m_s": 0.05},
     "excitation": {"inertia_torque_n_m": 0.1, "force_n": 2.0},
 }
+
+
+def Move(from_: Sequence[float], to: Sequence[float], duration_s: float, t0_s: float = 1.0) -> dict:
+    """A rest-to-rest move of the load point (x, y, φ) with the septic time law (zero velocity,
+    acceleration and jerk at both ends) over [t0_s, t0_s + duration_s]."""
+    return {"from": [float(x) for x in from_], "to": [float(x) for x in to], "t0_s": float(t0_s),
+            "duration_s": float(duration_s)}
+
+
+def ElObserver(reference: dict, mode: str = "interaction", leaders: Sequence[int] = (0,),
+               internal_wrench_desired: Sequence[Sequence[float]] | None = None, gains: dict | None = None,
+               model_error: float = 0.15, grasp_offset_error_m: Sequence[Sequence[float]] | None = None,
+               kinematic_dtau: str = "wrench") -> dict:
+    """The distributed-observer paper (planar; ``docs/reproductions/el-observer.md``): every robot
+    runs a finite-time estimate of the reference (known to ``leaders`` only), an observer of the
+    whole team's state, and adaptive control of its own arm (model off by ``model_error``).
+    ``mode="kinematic"`` controls the absolute and relative tasks (case 1); ``"interaction"``
+    controls the absolute task and the internal wrenches ``internal_wrench_desired`` (one
+    (f_x, f_y, τ) per robot, summing to zero; case 2). ``gains`` overrides the defaults key by key.
+    ``grasp_offset_error_m`` gives robots a wrong idea of their grasp geometry (tool frame, m).
+    ``kinematic_dtau``: the kinematic case's Δτ_i — ``"wrench"`` (Theorem 5.1: J_iᵀ h_i) or
+    ``"zero"`` (the Section VII text)."""
+    out: dict = {"kind": "el_observer", "mode": mode, "reference": dict(reference),
+                 "leaders": [int(i) for i in leaders], "model_error": float(model_error),
+                 "kinematic_dtau": kinematic_dtau}
+    if internal_wrench_desired is not None:
+        out["internal_wrench_desired"] = [[float(x) for x in h] for h in internal_wrench_desired]
+    if grasp_offset_error_m is not None:
+        out["grasp_offset_error_m"] = [[float(x) for x in d] for d in grasp_offset_error_m]
+    if gains:
+        out["gains"] = {k: float(v) for k, v in gains.items()}
+    return out

@@ -79,8 +79,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_reproduce(args: argparse.Namespace) -> int:
     if args.paper == "franchi":
         return _reproduce_franchi(args)
+    if args.paper == "el-observer":
+        return _reproduce_el_observer(args)
     if args.paper != "berman":
-        raise CoopError(f"unknown paper {args.paper!r} (available: berman, franchi)")
+        raise CoopError(f"unknown paper {args.paper!r} (available: berman, franchi, el-observer)")
     from .paper import berman
 
     rep = berman.reproduce(progress=args.progress, keep_results=bool(args.figures))
@@ -128,6 +130,33 @@ def _reproduce_franchi(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reproduce_el_observer(args: argparse.Namespace) -> int:
+    from .paper import el_observer
+
+    rows = el_observer.reproduce(progress=args.progress, keep_results=bool(args.figures))
+    if args.figures:
+        d = pathlib.Path(args.figures)
+        d.mkdir(parents=True, exist_ok=True)
+        for row in rows:
+            row["_result"].plot(d / f"el-observer-{row['case'].replace('_', '-')}.png")
+    for row in rows:
+        row.pop("_result", None)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    cols = ["case", "observer_err_final", "observer_err_peak", "task_err_final_m", "centroid_err_final_m",
+            "task_vel_err_final", "reference_settle_s"]
+    print(_table(rows, cols))
+    for row in rows:
+        print(f"{row['case']}: internal-force rel. error {row['internal_force_rel_err_final']}, "
+              f"|f_int| {[round(v, 3) for v in row['internal_force_final_n']]} N, "
+              f"param rel. error {[round(v, 3) for v in row['param_rel_err_final']]}, "
+              f"bytes/step {row['bytes_per_step']}")
+        for w in row["warnings"]:
+            print(f"{row['case']}: {w}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m coop", description="coop: decentralized cooperative manipulation")
     p.add_argument("--progress", action="store_true", help="draw a progress bar on stderr")
@@ -139,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", help="save the whole result (.npz)")
     r.add_argument("--plot", help="save the standard figure (PNG, PDF, SVG)")
     rp = sub.add_parser("reproduce", help="reproduce a paper's results")
-    rp.add_argument("paper", help="berman or franchi")
+    rp.add_argument("paper", help="berman, franchi or el-observer")
     rp.add_argument("--json", action="store_true", help="print the figures as JSON")
     rp.add_argument("--figures", help="also write each run's figure into this directory")
     args = p.parse_args(argv)

@@ -227,6 +227,83 @@ def plot_franchi(res: Any, fig=None, ideal: Any = None):
     return fig
 
 
+def draw_arms(ax, res: Any, count: int = 5) -> None:
+    """The load and every arm (base, links, tool) at ``count`` instants, the last emphasised."""
+    shape = res.scenario["payload"]["shape"]
+    body = outline_in_body(shape)
+    pts = res.arms.points
+    T = len(res.t)
+    idx = np.unique(np.linspace(0, T - 1, count).astype(int))
+    for j, i in enumerate(idx):
+        last = j == len(idx) - 1
+        alpha = 1.0 if last else 0.35
+        w = _to_world(body, res.payload.pose[i])
+        ax.plot(w[:, 0], w[:, 1], color="0.2", lw=1.2 if last else 0.6, alpha=alpha)
+        for r in range(res.n):
+            p = pts[i, r]
+            p = p[~np.isnan(p[:, 0])]
+            ax.plot(p[:, 0], p[:, 1], "-o", color=f"C{r % 10}", ms=2.5, lw=1.2, alpha=alpha)
+            ax.plot(p[:1, 0], p[:1, 1], "s", color=f"C{r % 10}", ms=6, alpha=alpha)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def plot_el_observer(res: Any, fig=None):
+    """The paper's figure types: observer error ‖x̃*‖, task error, task velocity error, internal
+    wrenches per robot (against their targets), the adaptive gains κ_i, the joint torques, and
+    snapshots of the arms and the load."""
+    from .analysis import el_observer_errors
+
+    plt = _mpl()
+    fig = fig or plt.figure(figsize=(15, 8))
+    e = el_observer_errors(res)
+    t = res.t
+    axs = fig.subplots(2, 4)
+    ax = axs[0, 0]
+    ax.semilogy(t, np.maximum(e["observer"], 1e-12))
+    ax.set_title("observer error ‖x̃*‖")
+    ax = axs[0, 1]
+    ax.semilogy(t, np.maximum(e["task_m"], 1e-12), label="task (robots' readings)")
+    ax.semilogy(t, np.maximum(e["centroid_m"], 1e-12), label="centroid (truth)")
+    ax.semilogy(t, np.maximum(e["reference"], 1e-12), label="reference estimate max‖ζ_i − ζ_d‖", lw=0.8)
+    ax.set_title("task error (m)")
+    ax.legend(fontsize=7)
+    ax = axs[0, 2]
+    ax.semilogy(t, np.maximum(e["task_vel"], 1e-12))
+    ax.set_title("task velocity error ‖σ̇_d − σ̇‖")
+    ax = axs[0, 3]
+    want = res.scenario["algorithm"].get("internal_wrench_desired")
+    for r in range(res.n):
+        ax.plot(t, e["internal"][:, r, 0], color=f"C{r % 10}", lw=0.8, label=f"robot {r}")
+        if want:
+            ax.axhline(want[r][0], color=f"C{r % 10}", ls=":", lw=0.8)
+    ax.set_title("internal force f_x per robot (N); dotted: targets")
+    ax.legend(fontsize=7)
+    ax = axs[1, 0]
+    k = res.estimates["kappa"][:, :, 0]
+    for r in range(res.n):
+        ax.plot(t, k[:, r], color=f"C{r % 10}", lw=0.8)
+    ax.set_title("adaptive gains κ_i")
+    ax = axs[1, 1]
+    tau = res.arms.tau
+    for r in range(res.n):
+        for j in range(tau.shape[2]):
+            if not np.isnan(tau[0, r, j]):
+                ax.plot(t, tau[:, r, j], color=f"C{r % 10}", lw=0.5)
+    ax.set_title("generalized forces τ_i (N, N·m)")
+    for a in axs.flat[:6]:
+        a.set_xlabel("t (s)")
+    gs = axs[1, 2].get_gridspec()
+    axs[1, 2].remove()
+    axs[1, 3].remove()
+    draw_arms(fig.add_subplot(gs[1, 2:]), res)
+    alg = res.scenario["algorithm"]
+    fig.suptitle(f"el_observer ({alg['mode']}), n = {res.n}, leaders {alg['leaders']}")
+    fig.tight_layout()
+    return fig
+
+
 def plot_result(res: Any, path: str | pathlib.Path | None = None, **kw: Any):
     """The standard figure for ``res``; written to ``path`` (PNG, PDF, SVG …) if given."""
     kind = res.algorithm
@@ -236,6 +313,8 @@ def plot_result(res: Any, path: str | pathlib.Path | None = None, **kw: Any):
         fig = plot_consensus(res, **kw)
     elif kind == "franchi":
         fig = plot_franchi(res, **kw)
+    elif kind == "el_observer":
+        fig = plot_el_observer(res, **kw)
     else:  # pragma: no cover - every shipped algorithm has a figure
         raise ValueError(f"no standard figure for algorithm {kind!r}")
     if path is not None:

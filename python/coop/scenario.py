@@ -179,3 +179,25 @@ class Scenario:
     def __repr__(self) -> str:
         a = self._d.get("algorithm", {}).get("kind", "?")
         return f"Scenario(name={self._d.get('name')!r}, n={self.n}, algorithm={a!r}, duration_s={self._d.get('duration_s')})"
+
+
+class Grasp:
+    """How manipulators hold the load (the scenario's ``grasp``): a wrist spring–damper between
+    each tool and its grasp frame, applied at every physics sub-step."""
+
+    @staticmethod
+    def rigid() -> dict:
+        """A stiff wrist (1e5 N/m, 1e3 N·m/rad): 0.1 mm under 10 N. Needs ~8 sub-steps at 1 ms."""
+        return {"kind": "rigid"}
+
+    @staticmethod
+    def compliant(stiffness_n_per_m: float, damping_n_s_per_m: float, stiffness_n_m_per_rad: float,
+                  damping_n_m_s_per_rad: float) -> dict:
+        return {"kind": "compliant", "stiffness_n_per_m": float(stiffness_n_per_m),
+                "damping_n_s_per_m": float(damping_n_s_per_m), "stiffness_n_m_per_rad": float(stiffness_n_m_per_rad),
+                "damping_n_m_s_per_rad": float(damping_n_m_s_per_rad)}
+
+    @staticmethod
+    def released() -> dict:
+        """No grasp: the arms move freely (identification runs)."""
+        return {"kind": "released"}

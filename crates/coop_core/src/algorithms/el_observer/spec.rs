@@ -17,15 +17,16 @@ pub enum ElObserverMode {
     Interaction,
 }
 
-/// Δτ_i of the pure kinematic case: Theorem 5.1 cancels the measured wrench (J_iᵀ h_i); the
-/// Section VII text sets it to zero. See the equations page, §8. Default: zero — with the
-/// wrench cancelled, nothing opposes internal forces (a loop of gain one on them) and they
-/// drift without bound under noise and controller conflicts (measured: tens of N in 20 s).
+/// Δτ_i of the pure kinematic case: Theorem 5.1 cancels the measured wrench (J_iᵀ h_i, the
+/// default); the Section VII text sets it to zero. See the equations page, §8. With the wrench
+/// cancelled nothing opposes internal forces (a loop of gain one on them): a grasp-geometry
+/// error becomes a squeeze of K·δ, as the paper's Fig. 7 shows; with zero the velocity loop
+/// k_q alone opposes the wrist springs and internal forces stay small.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum KinematicDtau {
-    Wrench,
     #[default]
+    Wrench,
     Zero,
 }
 
