@@ -247,3 +247,31 @@ fn bad_input_is_refused_before_the_run() {
         });
     assert_eq!(refused(s).field, "algorithm");
 }
+
+/// A sufficient-only condition gets a warning, not an error: fixed bases cannot follow a 3 m
+/// move, so their arms stretch out (a singular Jacobian) along the reference — said before the
+/// run, which still runs.
+#[test]
+fn a_singular_jacobian_ahead_is_a_warning() {
+    let mut s = scenario(spec(ElObserverMode::Interaction, 4), 4, 0.01);
+    for r in &mut s.robots {
+        r.arm.as_mut().unwrap().base = coop_core::model::BaseKind::Fixed;
+    }
+    let out = run(s, &mut Silent).unwrap();
+    assert!(
+        out.warnings.iter().any(|w| w.contains("near-singular")),
+        "{:?}",
+        out.warnings
+    );
+    // The free bases of the reproduction follow the load: no such warning.
+    let out = run(
+        scenario(spec(ElObserverMode::Interaction, 4), 4, 0.01),
+        &mut Silent,
+    )
+    .unwrap();
+    assert!(
+        !out.warnings.iter().any(|w| w.contains("near-singular")),
+        "{:?}",
+        out.warnings
+    );
+}

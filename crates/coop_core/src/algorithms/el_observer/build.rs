@@ -46,8 +46,9 @@ pub fn config(plan: &Plan, spec: &ElObserverSpec, i: usize) -> ElObserverConfig 
 }
 
 /// Checks that need the built world: the graph must be connected (every robot must learn the
-/// reference), and the velocity loop k_q must be stable at dt for every robot's model at its
-/// initial configuration (explicit feedback: k_q·dt/m_min < [`KAPPA_STABILITY`]).
+/// reference), the observers must be stable in discrete time, and the velocity loop k_q must be
+/// stable at dt for every robot's model at its initial configuration (explicit feedback:
+/// k_q·dt/m_min < [`KAPPA_STABILITY`]).
 pub fn check(plan: &Plan, spec: &ElObserverSpec) -> Result<(), ScenarioError> {
     if !plan.graph.is_connected() {
         return Err(ScenarioError::new(
@@ -55,10 +56,34 @@ pub fn check(plan: &Plan, spec: &ElObserverSpec) -> Result<(), ScenarioError> {
             "el_observer needs a connected graph: the reference and the team's state reach every robot only through it",
         ));
     }
+    let dt = plan.spec.dt_s;
+    // Explicit Euler of the observer (17): stable while k_o·dt·(2 d_max + 1) < 2 (the
+    // spectrum of L + Π_i lies in [0, 2 d_max + 1]); of the momentum observer (36): K·dt < 2.
+    let d_max = (0..plan.n() as u32)
+        .map(|i| plan.graph.degree(i))
+        .max()
+        .unwrap_or(0) as f64;
+    let k_o = spec.gains.k_o * dt * (2.0 * d_max + 1.0);
+    if k_o >= 2.0 {
+        return Err(ScenarioError::new(
+            "algorithm.gains.k_o",
+            format!(
+                "k_o·dt·(2·max degree + 1) = {k_o:.2}: the observer (17) diverges in discrete time (needs < 2)"
+            ),
+        ));
+    }
+    if spec.gains.k_momentum * dt >= 2.0 {
+        return Err(ScenarioError::new(
+            "algorithm.gains.k_momentum",
+            format!(
+                "k_momentum·dt = {:.2}: the momentum observer (36) diverges in discrete time (needs < 2)",
+                spec.gains.k_momentum * dt
+            ),
+        ));
+    }
     let Some(arms) = &plan.arms else {
         return Ok(());
     };
-    let dt = plan.spec.dt_s;
     for (i, m) in arms.robots.iter().enumerate() {
         let model = m.arm.perturbed(spec.model_error);
         let m_min = model.mass_matrix(&m.q0).symmetric_eigenvalues().min();
@@ -126,6 +151,7 @@ pub fn warnings(plan: &Plan, spec: &ElObserverSpec) -> Vec<String> {
             g.k_1
         ));
     }
+    w.extend(singular_ahead(plan, spec));
     let [x, y, th] = plan.spec.initial.pose;
     let c = plan.spec.payload.com_offset_m;
     let (s, co) = th.sin_cos();
@@ -139,4 +165,66 @@ pub fn warnings(plan: &Plan, spec: &ElObserverSpec) -> Vec<String> {
         ));
     }
     w
+}
+
+/// Assumption 3.2 (J_i full rank along the trajectory) checked ahead of the run: each arm is
+/// moved along the reference with minimum-norm steps (what q̇_r = J† ẋ_r does without the
+/// null-space term), and a robot whose smallest singular value of J_i falls below 2 % of its
+/// initial value gets a warning with the time. Sufficient-only: the run is not refused.
+#[must_use]
+pub fn singular_ahead(plan: &Plan, spec: &ElObserverSpec) -> Vec<String> {
+    let Some(arms) = &plan.arms else {
+        return Vec::new();
+    };
+    let sigma_min = |j: &nalgebra::Matrix3xX<f64>| {
+        (j * j.transpose())
+            .symmetric_eigenvalues()
+            .min()
+            .max(0.0)
+            .sqrt()
+    };
+    let r = &spec.reference;
+    let start = r.at(r.t0_s).pos;
+    let mut out = Vec::new();
+    for (i, m) in arms.robots.iter().enumerate() {
+        let arm = &m.arm;
+        let mut q = DMatrix::from_column_slice(m.q0.len(), 1, &m.q0);
+        let tool0 = arm.tool_pose(q.as_slice());
+        let s0 = sigma_min(&arm.jacobian(q.as_slice()));
+        for k in 1..=400 {
+            let t = r.t0_s + r.duration_s * f64::from(k) / 400.0;
+            let p = r.at(t).pos;
+            // The tool keeps its offset to the load point; the load point follows σ₁,d (a
+            // rotation of the reference turns the tool about the load point).
+            let (s, c) = (p[2] - start[2]).sin_cos();
+            let d = [tool0[0] - start[0], tool0[1] - start[1]];
+            let target = [
+                p[0] + c * d[0] - s * d[1],
+                p[1] + s * d[0] + c * d[1],
+                tool0[2] + p[2] - start[2],
+            ];
+            for _ in 0..3 {
+                let j = arm.jacobian(q.as_slice());
+                let now = arm.tool_pose(q.as_slice());
+                let e = nalgebra::Vector3::new(
+                    target[0] - now[0],
+                    target[1] - now[1],
+                    target[2] - now[2],
+                );
+                let Some(inv) = (&j * j.transpose()).try_inverse() else {
+                    break;
+                };
+                q += j.transpose() * inv * e;
+            }
+            let sm = sigma_min(&arm.jacobian(q.as_slice()));
+            if sm < 0.02 * s0 {
+                out.push(format!(
+                    "robot {i}: the Jacobian becomes near-singular along the reference at t ≈ {t:.2} s \
+                     (smallest singular value {sm:.2e}, {s0:.2e} at the start): Assumption 3.2 may fail"
+                ));
+                break;
+            }
+        }
+    }
+    out
 }
