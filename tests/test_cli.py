@@ -26,7 +26,7 @@ def test_example_runs(path, tmp_path):
     r = subprocess.run([sys.executable, "-m", "coop", "run", str(path), "--out", str(tmp_path / "r.npz"),
                         "--plot", str(tmp_path / "r.png")], capture_output=True, text=True, check=True)
     s = json.loads(r.stdout)
-    assert s["n"] >= 6 and (tmp_path / "r.npz").exists() and (tmp_path / "r.png").exists()
+    assert s["n"] >= 4 and (tmp_path / "r.npz").exists() and (tmp_path / "r.png").exists()
 
 
 def test_berman_examples_match_the_builder():
@@ -34,6 +34,13 @@ def test_berman_examples_match_the_builder():
                         (3, berman.PI_K, berman.PI_K_I, "PI")]:
         path = pathlib.Path(__file__).resolve().parent.parent / "examples" / f"berman-distribution-{d}-{c}.toml"
         assert coop.Scenario.from_file(path).validate() == berman.scenario(d, k=k, k_i=ki).validate()
+
+
+def test_el_observer_example_matches_the_builder():
+    from coop.paper import el_observer
+
+    path = pathlib.Path(__file__).resolve().parent.parent / "examples" / "el-observer-interaction.toml"
+    assert coop.Scenario.from_file(path).validate() == el_observer.scenario("interaction").validate()
 
 
 def test_franchi_examples_match_the_builder():

@@ -146,6 +146,11 @@ def summary(res: Any) -> dict:
         fm = franchi_metrics(res)
         fm.pop("warnings")
         out.update(fm)
+    if (res.algorithm == "el_observer" and "x_hat" in res.estimates and "wrench" in vars(res.arms)
+            and "pos" in vars(res.robots) and "twist" in vars(res.payload)):
+        em = el_observer_metrics(res, res.scenario["algorithm"]["mode"])
+        em.pop("warnings")
+        out.update(em)
     if res.algorithm == "consensus" and "x" in res.estimates:
         x = res.estimates["x"][-1, :, 0]
         x = x[~np.isnan(x)]
