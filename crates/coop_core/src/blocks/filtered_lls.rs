@@ -106,12 +106,6 @@ impl<const M: usize, const P: usize> FilteredLls<M, P> {
         self.phi_f = SMatrix::zeros();
     }
 
-    /// Whether the filters have seen a sample since creation or the last restart.
-    #[must_use]
-    pub fn is_started(&self) -> bool {
-        self.y_f.is_some()
-    }
-
     /// Smallest eigenvalue of the information matrix Σ Φ_fᵀ Φ_f: the excitation so far.
     #[must_use]
     pub fn information(&self) -> f64 {

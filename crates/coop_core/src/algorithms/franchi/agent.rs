@@ -90,7 +90,6 @@ pub struct FranchiAgent {
     m_inv: Option<f64>,
     out: ProbeRow,
     idle_track_steps: u64,
-    idle_id_steps: u64,
 }
 
 impl FranchiAgent {
@@ -169,7 +168,6 @@ impl FranchiAgent {
             m_inv: None,
             out: ProbeRow::default(),
             idle_track_steps: 0,
-            idle_id_steps: 0,
         }
     }
 
@@ -584,12 +582,8 @@ impl Agent for FranchiAgent {
             self.restart_centroid();
         }
         let f = self.force();
-        if f.is_none() {
-            if self.phase(self.k).0 == Phase::Track {
-                self.idle_track_steps += 1;
-            } else {
-                self.idle_id_steps += 1;
-            }
+        if f.is_none() && self.phase(self.k).0 == Phase::Track {
+            self.idle_track_steps += 1;
         }
         self.fill_probes();
         // Predict the centroid estimate to the next step, as the body turns.

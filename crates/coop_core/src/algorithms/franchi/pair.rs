@@ -56,8 +56,6 @@ pub struct PairTracker {
     above: u32,
     lls: ScalarLls<1>,
     d_m: Option<f64>,
-    /// Steps whose neighbour sample never arrived.
-    pub missing: u64,
     excluded: bool,
 }
 
@@ -78,7 +76,6 @@ impl PairTracker {
             above: 0,
             lls,
             d_m: None,
-            missing: 0,
             excluded: false,
         }
     }
@@ -107,7 +104,6 @@ impl PairTracker {
         let h = steps as f64 * g.dt_s;
         self.at = s;
         let Some(v_j) = self.sample(s) else {
-            self.missing += 1;
             self.rel_vel = None;
             if self.axis.is_some() {
                 self.angle_rad += self.rate_rad_s * h;
@@ -234,11 +230,6 @@ impl PairTracker {
     #[must_use]
     pub fn was_excited(&self) -> bool {
         self.excited_steps > 0
-    }
-
-    #[must_use]
-    pub fn fit_information(&self) -> f64 {
-        self.lls.information()
     }
 }
 
