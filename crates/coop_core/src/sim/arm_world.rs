@@ -19,6 +19,8 @@ pub(crate) struct ArmWorld {
     tau: Vec<[f64; MAX_DOF]>,
     /// Recording scratch (flat, row-major).
     scratch: Scratch,
+    /// When false the world is frozen (benchmarks of the agents alone).
+    physics: bool,
 }
 
 #[derive(Default)]
@@ -34,7 +36,7 @@ struct Scratch {
 }
 
 impl ArmWorld {
-    pub(crate) fn new(cfg: &ManipulatorPlantConfig) -> Self {
+    pub(crate) fn new(cfg: &ManipulatorPlantConfig, physics: bool) -> Self {
         let plant = ManipulatorPlant::new(cfg);
         let n = plant.n_robots();
         Self {
@@ -42,6 +44,7 @@ impl ArmWorld {
             tau: vec![[0.0; MAX_DOF]; n],
             plant,
             scratch: Scratch::default(),
+            physics,
         }
     }
 }
@@ -143,7 +146,9 @@ impl World for ArmWorld {
         for (t, r) in self.tau.iter_mut().zip(io) {
             *t = tau_of(&r.cmd);
         }
-        self.plant.apply_and_step(&self.tau);
+        if self.physics {
+            self.plant.apply_and_step(&self.tau);
+        }
     }
 
     fn mass_properties(&self) -> (f64, f64) {

@@ -224,7 +224,13 @@ pub fn run_agents<A: Agent>(
     let exec = plan.spec.execution;
     let parallel = use_parallel(&exec, plan.n());
     let go = |agents: Vec<A>, progress: &mut dyn Progress| match &plan.arms {
-        Some(arms) => run_loop(plan, ArmWorld::new(arms), agents, parallel, progress),
+        Some(arms) => run_loop(
+            plan,
+            ArmWorld::new(arms, exec.physics),
+            agents,
+            parallel,
+            progress,
+        ),
         None => run_loop(
             plan,
             PayloadWorld::new(&plan.plant),
