@@ -18,6 +18,10 @@
 //! * `setup/{consensus,transport_pi}`: a one-step run, serial, physics on (throughput there is
 //!   robots set up per second).
 //!
+//! * `manipulators/el_observer/physics_{on,off}`: the el_observer reproduction's interaction
+//!   case (`tests/common.rs::manipulators`), n ∈ {2, 4, 8, 16} (physics off also 64, 256), 200
+//!   steps: each robot updates its estimate of every robot, so its work per step grows with n.
+//!
 //! `COOP_BENCH_SCALE` (a float, default 1) multiplies every step count, for a quick look
 //! (`0.1`) or steadier numbers (`4`).
 
@@ -247,12 +251,87 @@ fn setup(c: &mut Criterion) {
     }
 }
 
+#[path = "../tests/common.rs"]
+mod common;
+
+const ARM_SIZES: [u64; 4] = [2, 4, 8, 16];
+/// Physics off, the agents alone: large enough teams to see the O(n) part of each robot's work.
+const ARM_SIZES_AGENTS: [u64; 6] = [2, 4, 8, 16, 64, 256];
+
+fn el_observer_plan(n: u64, steps: u64, physics: bool) -> Plan {
+    use coop_core::algorithms::el_observer::{ElObserverMode, ElObserverSpec, MoveSpec};
+    let n_us = n as usize;
+    let squeeze = (0..n_us)
+        .map(|i| {
+            if i == 0 {
+                [2.5 * (n as f64 - 1.0), 0.0, 0.0]
+            } else {
+                [-2.5, 0.0, 0.0]
+            }
+        })
+        .collect();
+    let e = ElObserverSpec {
+        mode: ElObserverMode::Interaction,
+        reference: MoveSpec {
+            from: [0.0; 3],
+            to: [3.0, 0.0, 0.0],
+            t0_s: 0.0,
+            duration_s: 15.0,
+        },
+        leaders: vec![0],
+        gains: Default::default(),
+        kinematic_dtau: Default::default(),
+        internal_wrench_desired: squeeze,
+        model_error: 0.15,
+        grasp_offset_error_m: vec![],
+        object_mass_kg: None,
+        object_inertia_kg_m2: None,
+    };
+    let mut s = common::manipulators(n_us, AlgorithmSpec::ElObserver(e), steps as f64 * 1e-3);
+    s.graph = GraphSpec::Ring;
+    s.execution.threads = 1;
+    s.execution.physics = physics;
+    s.record = RecordSpec {
+        every: u32::MAX,
+        channels: vec![],
+        ..RecordSpec::default()
+    };
+    let plan = Plan::build(s).expect("bench scenario is valid");
+    assert_eq!(plan.steps, steps);
+    plan
+}
+
+fn manipulators(c: &mut Criterion) {
+    let steps = ((200.0 * scale()).round() as u64).max(1);
+    for physics in [true, false] {
+        let mut g = c.benchmark_group(format!(
+            "manipulators/el_observer/physics_{}",
+            if physics { "on" } else { "off" }
+        ));
+        g.sampling_mode(SamplingMode::Flat);
+        let sizes: &[u64] = if physics {
+            &ARM_SIZES
+        } else {
+            &ARM_SIZES_AGENTS
+        };
+        for &n in sizes {
+            let plan = el_observer_plan(n, steps, physics);
+            fit_measurement_time(&mut g, &plan);
+            g.throughput(Throughput::Elements(n * steps));
+            g.bench_with_input(BenchmarkId::from_parameter(n), &plan, |b, p| {
+                b.iter(|| run(p));
+            });
+        }
+        g.finish();
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(MEASUREMENT);
-    targets = scaling, threads, setup
+    targets = scaling, threads, setup, manipulators
 }
 criterion_main!(benches);
