@@ -3,6 +3,7 @@
 pub mod consensus;
 pub mod el_observer;
 pub mod franchi;
+pub mod predictive_adaptive;
 pub mod transport_pi;
 
 use crate::agent::probe_width as width_of;
@@ -16,5 +17,8 @@ pub fn probe_width(spec: &AlgorithmSpec, n: usize) -> usize {
         AlgorithmSpec::Consensus { .. } => width_of::<consensus::ConsensusAgent>(n),
         AlgorithmSpec::Franchi(_) => width_of::<franchi::FranchiAgent>(n),
         AlgorithmSpec::ElObserver(_) => width_of::<el_observer::ElObserverAgent>(n),
+        AlgorithmSpec::PredictiveAdaptive(_) => {
+            width_of::<predictive_adaptive::PredictiveAdaptiveAgent>(n)
+        }
     }
 }

@@ -3,6 +3,7 @@
 pub use super::arms::ArmSpec;
 use crate::algorithms::el_observer::ElObserverSpec;
 use crate::algorithms::franchi::FranchiSpec;
+use crate::algorithms::predictive_adaptive::PredictiveAdaptiveSpec;
 use crate::algorithms::transport_pi::TransportPiGains;
 use crate::net::ChannelModel;
 use crate::plant::manipulator::GraspSpec;
@@ -127,6 +128,10 @@ pub enum AlgorithmSpec {
     /// The distributed-observer paper: finite-time reference estimate, global state observer,
     /// adaptive control, internal-force estimation and interaction control (manipulators).
     ElObserver(ElObserverSpec),
+    /// The predictive-adaptive paper: filtered-dynamics least squares of arm and load
+    /// parameters and computed-torque control with internal forces, centralized on a star
+    /// graph around a coordinating robot (manipulators).
+    PredictiveAdaptive(PredictiveAdaptiveSpec),
     /// Metropolis average consensus of one value per robot. `values` gives each robot's
     /// initial value; without it each robot draws its own uniformly in [0, 1) from its seed.
     Consensus {
@@ -142,7 +147,7 @@ impl AlgorithmSpec {
     pub fn for_arms(&self) -> Option<bool> {
         match self {
             AlgorithmSpec::TransportPi(_) | AlgorithmSpec::Franchi(_) => Some(false),
-            AlgorithmSpec::ElObserver(_) => Some(true),
+            AlgorithmSpec::ElObserver(_) | AlgorithmSpec::PredictiveAdaptive(_) => Some(true),
             AlgorithmSpec::Consensus { .. } => None,
         }
     }
@@ -153,6 +158,7 @@ impl AlgorithmSpec {
             AlgorithmSpec::TransportPi(_) => "transport_pi",
             AlgorithmSpec::Franchi(_) => "franchi",
             AlgorithmSpec::ElObserver(_) => "el_observer",
+            AlgorithmSpec::PredictiveAdaptive(_) => "predictive_adaptive",
             AlgorithmSpec::Consensus { .. } => "consensus",
         }
     }

@@ -299,6 +299,7 @@ fn validate_algorithm(a: &AlgorithmSpec, n: u32) -> R {
         }
         AlgorithmSpec::Franchi(_) => Ok(()),
         AlgorithmSpec::ElObserver(e) => validate_el_observer(e, n),
+        AlgorithmSpec::PredictiveAdaptive(p) => validate_predictive_adaptive(p, n),
         AlgorithmSpec::Consensus { values } => {
             if let Some(v) = values {
                 if v.len() != n as usize {
@@ -605,6 +606,89 @@ fn validate_el_observer(e: &crate::algorithms::el_observer::ElObserverSpec, n: u
         ("k_f", g.k_f),
     ] {
         non_negative(&format!("algorithm.gains.{name}"), v)?;
+    }
+    Ok(())
+}
+
+/// The `predictive_adaptive` section: the coordinator, the reference, the desired internal
+/// wrenches (in 𝒩(G): they sum to zero), the errors, the gains and the priors. That the graph
+/// is a star around the coordinator is checked once the graph is built.
+fn validate_predictive_adaptive(
+    p: &crate::algorithms::predictive_adaptive::PredictiveAdaptiveSpec,
+    n: u32,
+) -> R {
+    if p.coordinator >= n {
+        return err(
+            "algorithm.coordinator",
+            format!("robot {} does not exist (robots are 0..{n})", p.coordinator),
+        );
+    }
+    let r = &p.reference;
+    finite_all("algorithm.reference.from", &r.from)?;
+    finite_all("algorithm.reference.to", &r.to)?;
+    non_negative("algorithm.reference.t0_s", r.t0_s)?;
+    positive("algorithm.reference.duration_s", r.duration_s)?;
+    let k = p.internal_wrench_desired.len();
+    if k != 0 && k != n as usize {
+        return err(
+            "algorithm.internal_wrench_desired",
+            format!("needs one entry per robot ({n}) or none, got {k}"),
+        );
+    }
+    let mut sum = [0.0; 3];
+    let mut scale = 0.0;
+    for (i, h) in p.internal_wrench_desired.iter().enumerate() {
+        finite_all(&format!("algorithm.internal_wrench_desired[{i}]"), h)?;
+        for c in 0..3 {
+            sum[c] += h[c];
+            scale += h[c].abs();
+        }
+    }
+    if sum.iter().any(|s| s.abs() > 1e-9 * (1.0 + scale)) {
+        return err(
+            "algorithm.internal_wrench_desired",
+            format!(
+                "internal wrenches (moments about the load's origin) must sum to zero — that is \
+                 F_I,d ∈ 𝒩(G), they would move the load otherwise: the sum is {sum:?}"
+            ),
+        );
+    }
+    finite("algorithm.model_error", p.model_error)?;
+    if !(0.0..0.9).contains(&p.model_error) {
+        return err(
+            "algorithm.model_error",
+            format!("must be in [0, 0.9), got {}", p.model_error),
+        );
+    }
+    if let Some(m) = p.object_mass_kg {
+        positive("algorithm.object_mass_kg", m)?;
+    }
+    if let Some(i) = p.object_inertia_kg_m2 {
+        positive("algorithm.object_inertia_kg_m2", i)?;
+    }
+    let g = &p.gains;
+    // Theorem 2 needs K_p, K_v, K_I symmetric positive definite and λ_f > 0.
+    for (name, v) in [
+        ("k_p", g.k_p),
+        ("k_p_phi", g.k_p_phi),
+        ("k_v", g.k_v),
+        ("k_v_phi", g.k_v_phi),
+        ("lambda_f", g.lambda_f),
+        ("k_i", g.k_i),
+    ] {
+        positive(&format!("algorithm.gains.{name}"), v)?;
+    }
+    for (name, v) in [("k_null_v", g.k_null_v), ("k_null_p", g.k_null_p)] {
+        non_negative(&format!("algorithm.gains.{name}"), v)?;
+    }
+    // Γ_1(0), Γ_2(0) symmetric positive definite.
+    let pr = &p.prior;
+    for (name, v) in [
+        ("rel", pr.rel),
+        ("robot_weight", pr.robot_weight),
+        ("load_weight", pr.load_weight),
+    ] {
+        positive(&format!("algorithm.prior.{name}"), v)?;
     }
     Ok(())
 }

@@ -114,6 +114,21 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
             out.warnings.extend(build::warnings(plan, e));
             Ok(out)
         }
+        AlgorithmSpec::PredictiveAdaptive(p) => {
+            use crate::algorithms::predictive_adaptive::{PredictiveAdaptiveAgent, build};
+            build::check(plan, p)?;
+            let agents = (0..n)
+                .map(|i| {
+                    PredictiveAdaptiveAgent::new(
+                        &agent_context(plan, i),
+                        build::config(plan, p, i as usize),
+                    )
+                })
+                .collect();
+            let mut out = run_agents(plan, agents, progress)?;
+            out.warnings.extend(build::warnings(plan, p));
+            Ok(out)
+        }
         AlgorithmSpec::Consensus { values } => {
             let agents = (0..n)
                 .map(|i| {

@@ -1,0 +1,223 @@
+//! From a scenario to each robot's [`PredictiveAdaptiveConfig`]: its own model (with the
+//! scenario's error) and, for the coordinator, every robot's grasp geometry, the reference, the
+//! desired internal wrenches and the load's first guess; and the checks and warnings that need
+//! the built plan (graph, channel, arms).
+
+use super::agent::PredictiveAdaptiveConfig;
+use super::coordinator::{CoordinatorConfig, GraspGeometry};
+use super::robot::RobotConfig;
+use super::spec::PredictiveAdaptiveSpec;
+use crate::error::ScenarioError;
+use crate::model::BaseKind;
+use crate::scenario::Plan;
+use nalgebra::{Vector2, Vector3};
+
+/// Robot i's configuration.
+#[must_use]
+pub fn config(plan: &Plan, spec: &PredictiveAdaptiveSpec, i: usize) -> PredictiveAdaptiveConfig {
+    let arm = |i: usize| {
+        plan.spec.robots[i]
+            .arm
+            .as_ref()
+            .expect("validated: every robot has an arm")
+    };
+    let robot = RobotConfig {
+        model: arm(i).model().perturbed(spec.model_error),
+        gains: spec.gains,
+        prior: spec.prior,
+        adapt: spec.adapt,
+    };
+    let coordinator = (i == spec.coordinator as usize).then(|| {
+        let n = plan.n();
+        let grasps = (0..n)
+            .map(|j| GraspGeometry {
+                r_body_m: Vector2::from(plan.spec.robots[j].attach_m),
+                psi_rad: arm(j).grasp_angle_rad,
+            })
+            .collect();
+        let internal_wrench_desired = (0..n)
+            .map(|j| {
+                Vector3::from(
+                    spec.internal_wrench_desired
+                        .get(j)
+                        .copied()
+                        .unwrap_or([0.0; 3]),
+                )
+            })
+            .collect();
+        CoordinatorConfig {
+            grasps,
+            internal_wrench_desired,
+            reference: spec.reference,
+            gains: spec.gains,
+            prior: spec.prior,
+            adapt: spec.adapt,
+            load_guess: load_guess(plan, spec),
+            rounds_per_step: plan.spec.rounds_per_step,
+        }
+    });
+    PredictiveAdaptiveConfig {
+        robot,
+        coordinator_id: spec.coordinator,
+        coordinator,
+    }
+}
+
+/// P̂_2(0) = (m̂, 0, 0, Î_O): the given guesses, or the scenario's load with its inertia moved
+/// to O, both times (1 − model_error); the centre of mass first believed at O.
+#[must_use]
+pub fn load_guess(plan: &Plan, spec: &PredictiveAdaptiveSpec) -> [f64; 4] {
+    let f = 1.0 - spec.model_error;
+    let c = plan.plant.load_com_in_body;
+    let m = spec.object_mass_kg.unwrap_or(f * plan.plant.load_mass_kg);
+    let i_o = spec.object_inertia_kg_m2.unwrap_or(
+        f * (plan.plant.load_inertia_kg_m2 + plan.plant.load_mass_kg * c.norm_squared()),
+    );
+    [m, 0.0, 0.0, i_o]
+}
+
+/// Checks that need the built graph: a star centred on the coordinator (the centralized
+/// algorithm's topology: every robot talks to the coordinator and to nobody else), and enough
+/// rounds to communicate at all.
+pub fn check(plan: &Plan, spec: &PredictiveAdaptiveSpec) -> Result<(), ScenarioError> {
+    let n = plan.n() as u32;
+    let c = spec.coordinator;
+    let star = (0..n).all(|i| {
+        let nb = plan.graph.neighbors(i);
+        if i == c {
+            nb.len() == (n - 1) as usize
+        } else {
+            nb == [c]
+        }
+    });
+    if !star {
+        return Err(ScenarioError::new(
+            "graph",
+            format!(
+                "predictive_adaptive is centralized: it needs a star centred on the coordinator \
+                 (graph = {{kind = \"star\", center = {c}}}), where robot {c} talks to every robot and \
+                 the others only to it"
+            ),
+        ));
+    }
+    if plan.spec.rounds_per_step == 0 {
+        return Err(ScenarioError::new(
+            "rounds_per_step",
+            "predictive_adaptive needs at least one communication round per step (3 for same-step \
+             data at latency 1)",
+        ));
+    }
+    Ok(())
+}
+
+/// The steps of delay between a robot's reading and the command it applies: uplinks arrive in
+/// round L, answers in round 2L, so d = ⌈(2L + 1)/R⌉ − 1.
+#[must_use]
+pub fn delay_steps(latency_rounds: u32, rounds_per_step: u32) -> u32 {
+    (2 * latency_rounds + 1).div_ceil(rounds_per_step.max(1)) - 1
+}
+
+/// Conditions that are only sufficient (the equations page, §8): the discrete-time bounds on
+/// the gains (§8.5), the delay the proof does not cover, a reference that does not start where
+/// the load is, and fixed-base arms singular along the path.
+#[must_use]
+pub fn warnings(plan: &Plan, spec: &PredictiveAdaptiveSpec) -> Vec<String> {
+    let mut w = Vec::new();
+    let g = spec.gains;
+    let dt = plan.spec.dt_s;
+    if g.k_i * dt >= 1.0 {
+        w.push(format!(
+            "k_i·dt = {:.3} ≥ 1: the internal-force integral (43) overshoots in discrete time \
+             (it diverges at ≥ 2); Theorem 2's e_f → 0 is for continuous time",
+            g.k_i * dt
+        ));
+    }
+    if g.lambda_f * dt > 0.1 {
+        w.push(format!(
+            "lambda_f·dt = {:.3} > 0.1: the sampled filter (24)–(30) is no longer close to λ_f/(D + λ_f)",
+            g.lambda_f * dt
+        ));
+    }
+    for (axis, kp, kv) in [("x, y", g.k_p, g.k_v), ("φ", g.k_p_phi, g.k_v_phi)] {
+        if kv * dt >= 2.0 || kp * dt * dt + 2.0 * kv * dt >= 4.0 {
+            w.push(format!(
+                "the PD of (44) on {axis} (k_p = {kp}, k_v = {kv}) fails the discrete-time (Jury) \
+                 condition k_v·dt < 2 and k_p·dt² + 2k_v·dt < 4 at dt = {dt}: e may not converge"
+            ));
+        }
+    }
+    if g.k_null_v * dt >= 2.0 || g.k_null_p * dt * dt + 2.0 * g.k_null_v * dt >= 4.0 {
+        w.push(format!(
+            "the null-space gains (k_null_v = {}, k_null_p = {}) fail k·dt < 2 at dt = {dt}: the arms' \
+             self-motion may not settle",
+            g.k_null_v, g.k_null_p
+        ));
+    }
+    let (l, r) = (plan.spec.channel.latency_rounds, plan.spec.rounds_per_step);
+    let d = delay_steps(l, r);
+    if d > 0 {
+        w.push(format!(
+            "rounds_per_step = {r} with latency_rounds = {l}: the robots act on the coordinator's \
+             answer {d} step(s) after their reading (same-step needs rounds_per_step ≥ {}); the \
+             paper's proof assumes no delay",
+            2 * l + 1
+        ));
+    }
+    // The reference starts where the load is?
+    let [x, y, th] = plan.spec.initial.pose;
+    let f = spec.reference.from;
+    let gap = (f[0] - x).hypot(f[1] - y);
+    if gap > 1e-6 || (f[2] - th).abs() > 1e-6 {
+        w.push(format!(
+            "the reference starts {gap:.3e} m and {:.3e} rad away from the load's origin O: the team jumps to it",
+            (f[2] - th).abs()
+        ));
+    }
+    if let Some(sing) = singular_on_path(plan, spec) {
+        w.push(sing);
+    }
+    w
+}
+
+/// Assumption (3) of the paper: nonsingular along z_d. A free base gives its tool every
+/// direction (J ⊇ [I₂ 0; …, 1]), so only fixed-base arms are checked: each is placed on its
+/// grasp point at 21 poses of the reference and σ_min(J) is compared with 10⁻³ of its reach.
+fn singular_on_path(plan: &Plan, spec: &PredictiveAdaptiveSpec) -> Option<String> {
+    use crate::scenario::arms::place;
+    let r = &spec.reference;
+    for (i, robot) in plan.spec.robots.iter().enumerate() {
+        let Some(arm) = robot.arm.as_ref() else {
+            continue;
+        };
+        if arm.base != BaseKind::Fixed {
+            continue;
+        }
+        let reach: f64 = arm.links.iter().map(|l| l.length_m).sum();
+        for k in 0..=20 {
+            let t = r.t0_s + r.duration_s * f64::from(k) / 20.0;
+            let [x, y, th] = r.at(t).pos;
+            let (s, c) = th.sin_cos();
+            let [gx, gy] = robot.attach_m;
+            let target = [
+                x + c * gx - s * gy,
+                y + s * gx + c * gy,
+                th + arm.grasp_angle_rad,
+            ];
+            let g = [gx, gy, arm.grasp_angle_rad];
+            let Ok(m) = place(arm, "", g, target) else {
+                return Some(format!(
+                    "robot {i} cannot reach its grasp point at t = {t:.2} s of the reference"
+                ));
+            };
+            let sv = m.arm.jacobian(&m.q0).svd(false, false).singular_values;
+            if sv.min() < 1e-3 * reach {
+                return Some(format!(
+                    "robot {i}'s Jacobian is (nearly) singular at t = {t:.2} s of the reference \
+                     (σ_min = {:.2e}): assumption (3) of the paper fails there",
+                    sv.min()
+                ));
+            }
+        }
+    }
+    None
+}
