@@ -86,3 +86,25 @@ def ElObserver(reference: dict, mode: str = "interaction", leaders: Sequence[int
     if gains:
         out["gains"] = {k: float(v) for k, v in gains.items()}
     return out
+
+
+def PredictiveAdaptive(reference: dict, coordinator: int = 0,
+                       internal_wrench_desired: Sequence[Sequence[float]] | None = None, gains: dict | None = None,
+                       prior: dict | None = None, model_error: float = 0.15, adapt: bool = True) -> dict:
+    """The predictive adaptive controller (planar; ``docs/reproductions/predictive-adaptive.md``):
+    centralized — every robot reports to ``coordinator`` (run it on ``coop.graph.star(coordinator)``
+    with ``rounds_per_step = 3`` for same-step answers), which estimates the load, runs the load's
+    least squares, and sends each robot its acceleration and wrench; each robot runs the
+    least squares of its own arm (model off by ``model_error``) and computed torque. The
+    reference moves the load's body-frame origin; ``internal_wrench_desired`` gives one
+    (f_x, f_y, τ) per robot in the load's frame, summing to zero. ``adapt=False`` freezes the
+    estimates (a fixed-model baseline)."""
+    out: dict = {"kind": "predictive_adaptive", "reference": dict(reference), "coordinator": int(coordinator),
+                 "model_error": float(model_error), "adapt": bool(adapt)}
+    if internal_wrench_desired is not None:
+        out["internal_wrench_desired"] = [[float(x) for x in h] for h in internal_wrench_desired]
+    if gains:
+        out["gains"] = {k: float(v) for k, v in gains.items()}
+    if prior:
+        out["prior"] = {k: float(v) for k, v in prior.items()}
+    return out

@@ -80,9 +80,11 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     if args.paper == "franchi":
         return _reproduce_franchi(args)
     if args.paper == "el-observer":
-        return _reproduce_el_observer(args)
+        return _reproduce_arms(args, "el_observer")
+    if args.paper == "predictive-adaptive":
+        return _reproduce_arms(args, "predictive_adaptive")
     if args.paper != "berman":
-        raise CoopError(f"unknown paper {args.paper!r} (available: berman, franchi, el-observer)")
+        raise CoopError(f"unknown paper {args.paper!r} (available: berman, franchi, el-observer, predictive-adaptive)")
     from .paper import berman
 
     rep = berman.reproduce(progress=args.progress, keep_results=bool(args.figures))
@@ -130,22 +132,23 @@ def _reproduce_franchi(args: argparse.Namespace) -> int:
     return 0
 
 
-def _reproduce_el_observer(args: argparse.Namespace) -> int:
-    from .paper import el_observer
+def _reproduce_arms(args: argparse.Namespace, module: str) -> int:
+    import importlib
 
-    rows = el_observer.reproduce(progress=args.progress, keep_results=bool(args.figures))
+    paper = importlib.import_module(f".paper.{module}", __package__)
+    rows = paper.reproduce(progress=args.progress, keep_results=bool(args.figures))
     if args.figures:
         d = pathlib.Path(args.figures)
         d.mkdir(parents=True, exist_ok=True)
         for row in rows:
-            row["_result"].plot(d / f"el-observer-{row['case'].replace('_', '-')}.png")
+            row["_result"].plot(d / f"{module.replace('_', '-')}-{row['case'].replace('_', '-')}.png")
     for row in rows:
         row.pop("_result", None)
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
     cols = ["case", "observer_err_final", "observer_err_peak", "task_err_final_m", "centroid_err_final_m",
-            "task_vel_err_final", "reference_settle_s"]
+            "task_vel_err_final"]
     print(_table(rows, cols))
     for row in rows:
         print(f"{row['case']}: internal-force rel. error {row['internal_force_rel_err_final']}, "
@@ -168,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", help="save the whole result (.npz)")
     r.add_argument("--plot", help="save the standard figure (PNG, PDF, SVG)")
     rp = sub.add_parser("reproduce", help="reproduce a paper's results")
-    rp.add_argument("paper", help="berman, franchi or el-observer")
+    rp.add_argument("paper", help="berman, franchi, el-observer or predictive-adaptive")
     rp.add_argument("--json", action="store_true", help="print the figures as JSON")
     rp.add_argument("--figures", help="also write each run's figure into this directory")
     args = p.parse_args(argv)
