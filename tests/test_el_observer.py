@@ -77,7 +77,8 @@ def test_bytes_grow_with_the_team_and_the_task():
 
 
 def test_the_sufficient_condition_is_a_warning(rep):
-    assert any("(31)" in w for w in rep["interaction"]["warnings"])
+    assert any("(42)" in w for w in rep["interaction"]["warnings"])
+    assert any("(31)" in w for w in rep["kinematic"]["warnings"])
 
 
 def test_figure_has_the_papers_panels(tmp_path):

@@ -136,7 +136,7 @@ fn interaction_case_tracks_the_load_and_holds_the_squeeze() {
     println!("‖x̃*‖ at 20 s: {x_err:.2e}");
     assert!(x_err < 0.01, "{x_err}");
     assert!(
-        out.warnings.iter().any(|w| w.contains("(31)")),
+        out.warnings.iter().any(|w| w.contains("(42)")),
         "{:?}",
         out.warnings
     );

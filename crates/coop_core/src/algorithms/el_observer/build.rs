@@ -3,7 +3,7 @@
 //! the checks and warnings that need the built graph.
 
 use super::agent::{ElObserverConfig, KAPPA_STABILITY};
-use super::spec::ElObserverSpec;
+use super::spec::{ElObserverMode, ElObserverSpec};
 use crate::error::ScenarioError;
 use crate::scenario::Plan;
 use nalgebra::{DMatrix, Vector2};
@@ -138,9 +138,11 @@ pub fn warnings(plan: &Plan, spec: &ElObserverSpec) -> Vec<String> {
         let bound = g.k_o * lam / (2.0 * n * n);
         if g.k_c >= bound {
             w.push(format!(
-                "the gains do not meet the sufficient condition (31): k_c = {} ≥ k_o·λ_L/(2N²) = {bound:.3e} \
-                 (λ_L = {lam:.3}); the paper's own gains do not either, convergence is not guaranteed by Theorem 5.1",
-                g.k_c
+                "the gains do not meet the sufficient condition {}: k_c = {} ≥ k_o·λ_L/(2N²) = {bound:.3e} \
+                 (λ_L = {lam:.3}); the paper's own gains do not either, convergence is not guaranteed by Theorem {}",
+                if spec.mode == ElObserverMode::Interaction { "(42) (its first part, (31a))" } else { "(31)" },
+                g.k_c,
+                if spec.mode == ElObserverMode::Interaction { "6.1" } else { "5.1" },
             ));
         }
     }
