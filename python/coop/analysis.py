@@ -151,6 +151,11 @@ def summary(res: Any) -> dict:
         em = el_observer_metrics(res, res.scenario["algorithm"]["mode"])
         em.pop("warnings")
         out.update(em)
+    if (res.algorithm == "predictive_adaptive" and "z" in res.estimates and "wrench" in vars(res.arms)
+            and "pos" in vars(res.robots) and "twist" in vars(res.payload)):
+        pm = predictive_adaptive_metrics(res, "run")
+        pm.pop("warnings")
+        out.update(pm)
     if res.algorithm == "consensus" and "x" in res.estimates:
         x = res.estimates["x"][-1, :, 0]
         x = x[~np.isnan(x)]
@@ -347,8 +352,11 @@ def el_observer_metrics(res: Any, case: str) -> dict:
     h_int = e["internal"][last]
     if want:
         d = np.asarray(want, float)
-        rel = (np.linalg.norm(h_int - d[None], axis=2) / np.linalg.norm(d, axis=1)[None]).mean(axis=0)
-        rel_list: list[float | None] = [float(v) for v in rel]
+        norm = np.linalg.norm(d, axis=1)
+        err = np.linalg.norm(h_int - d[None], axis=2).mean(axis=0)
+        # A robot asked for no internal wrench has no relative error (None); its force is in
+        # ``internal_force_final_n``.
+        rel_list: list[float | None] = [float(e / m) if m > 0 else None for e, m in zip(err, norm)]
     else:
         rel_list = [None] * res.n
     q_std = float(res.scenario.get("noise", {}).get("joint_pos_std", 0.0))
@@ -397,8 +405,9 @@ def predictive_adaptive_metrics(res: Any, case: str) -> dict:
         d = np.asarray(want, float)[None].repeat(len(last), axis=0)
         cs, sn = np.cos(th)[:, None], np.sin(th)[:, None]
         d_world = np.stack([cs * d[..., 0] - sn * d[..., 1], sn * d[..., 0] + cs * d[..., 1], d[..., 2]], axis=2)
-        rel = (np.linalg.norm(h_int - d_world, axis=2) / np.linalg.norm(d_world, axis=2)).mean(axis=0)
-        rel_list: list[float | None] = [float(v) for v in rel]
+        norm = np.linalg.norm(d_world, axis=2).mean(axis=0)
+        err = np.linalg.norm(h_int - d_world, axis=2).mean(axis=0)
+        rel_list: list[float | None] = [float(e / m) if m > 0 else None for e, m in zip(err, norm)]
     else:
         rel_list = [None] * res.n
     shape = res.scenario["payload"]

@@ -327,10 +327,13 @@ def plot_predictive_adaptive(res: Any, fig=None):
     ax = axs[0, 1]
     h = arms.internal_wrench(res)
     want = alg.get("internal_wrench_desired")
+    th = res.payload.pose[:, 2]
     for r in range(res.n):
         ax.plot(t, h[:, r, 0], color=f"C{r % 10}", lw=0.8, label=f"robot {r}")
         if want:
-            ax.axhline(want[r][0], color=f"C{r % 10}", ls=":", lw=0.8)
+            # The targets are in the load's frame: their world x component follows its angle.
+            fx, fy = want[r][0], want[r][1]
+            ax.plot(t, np.cos(th) * fx - np.sin(th) * fy, color=f"C{r % 10}", ls=":", lw=0.8)
     ax.set_title("internal force f_x per robot (N); dotted: targets")
     ax.legend(fontsize=7)
     ax = axs[0, 2]

@@ -68,8 +68,10 @@ def manipulators(n: int, grasp_radius_m: float = 0.2, base_radius_m: float = 1.0
     """``n`` planar mobile manipulators around the load: robot i grasps it at ``grasp_radius_m``
     from its centre, at angle start + 360° i/n (load frame), with its tool pointing at the centre;
     its base stands ``base_radius_m`` out along the same ray, facing the load. ``base`` is
-    ``"free"`` (a holonomic base that translates) or ``"fixed"``. The scenario places each arm on
-    its grasp point by inverse kinematics and refuses one that cannot reach it."""
+    ``"free"`` (a holonomic base that translates) or ``"fixed"``. Bases are written in the world
+    frame for a load starting at the origin with angle 0 (the scenario's default ``initial``);
+    move them with the load if it starts elsewhere. The scenario places each arm on its grasp
+    point by inverse kinematics and refuses one that cannot reach it."""
     out = []
     for i in range(n):
         a = math.radians(start_deg) + 2 * math.pi * i / n

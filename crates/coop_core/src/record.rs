@@ -3,7 +3,8 @@
 //! final instant are always kept, and validation refuses a recording that would not fit.
 //!
 //! Sample k holds, at time t_k: the payload's state, each robot's attachment point, the
-//! velocity it measured, the force it commanded over [t_k, t_k + dt), its probes after acting,
+//! velocity it measured (for manipulators: the tool's true velocity), the force it commanded
+//! over [t_k, t_k + dt) (manipulators: the force of the wrist wrench), its probes after acting,
 //! and its cumulative traffic counters; for manipulators also joint states, commanded
 //! torques, wrist wrenches and arm outlines.
 

@@ -18,6 +18,7 @@ fn fingerprint(out: &coop_core::RunOutput) -> Vec<Vec<u64>> {
         bits(&r.robot_force),
         bits(&r.robot_vel),
     ];
+    f.extend([bits(&r.joint_q), bits(&r.joint_tau), bits(&r.wrench)]);
     f.extend(r.estimates.iter().map(|e| bits(&e.data)));
     f.push(r.network.clone());
     f
@@ -67,11 +68,47 @@ fn one_thread_and_two_threads_are_bit_identical() {
     for (one, two) in [
         (noisy_consensus(1, 9), noisy_consensus(2, 9)),
         (noisy_transport(1, 9), noisy_transport(2, 9)),
+        (noisy_arms(1), noisy_arms(2)),
     ] {
         let a = run(one, &mut Silent).unwrap();
         let b = run(two, &mut Silent).unwrap();
         assert_eq!(fingerprint(&a), fingerprint(&b));
     }
+}
+
+/// Four manipulators running el_observer under joint and wrist noise, split across threads.
+fn noisy_arms(threads: u32) -> coop_core::ScenarioSpec {
+    use coop_core::algorithms::el_observer::{ElObserverSpec, MoveSpec};
+    let e = ElObserverSpec {
+        mode: Default::default(),
+        reference: MoveSpec {
+            from: [0.0; 3],
+            to: [1.0, 0.0, 0.0],
+            t0_s: 0.0,
+            duration_s: 5.0,
+        },
+        leaders: vec![0],
+        gains: Default::default(),
+        kinematic_dtau: Default::default(),
+        internal_wrench_desired: vec![
+            [3.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+        ],
+        model_error: 0.15,
+        grasp_offset_error_m: vec![],
+        object_mass_kg: None,
+        object_inertia_kg_m2: None,
+    };
+    let mut s = common::manipulators(4, coop_core::scenario::AlgorithmSpec::ElObserver(e), 0.2);
+    s.noise.joint_pos_std = 0.002;
+    s.noise.joint_vel_std = 0.002;
+    s.noise.wrench_std = 0.2;
+    s.seed = 9;
+    s.execution.threads = threads;
+    s.execution.parallel_min_robots = 0;
+    s
 }
 
 /// Messages that really go through their wire encoding arrive unchanged, and the counted

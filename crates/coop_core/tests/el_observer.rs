@@ -153,6 +153,8 @@ fn traffic_per_robot_grows_linearly_with_the_team() {
         for n in [2usize, 4, 8, 16] {
             let mut s = scenario(spec(mode, n), n, 0.02);
             s.graph = GraphSpec::Ring;
+            // Sixteen wrists on one load: the load side of the springs needs finer sub-steps.
+            s.execution.physics_substeps = if n > 8 { 8 } else { 4 };
             let out = run(s, &mut Silent).unwrap();
             let steps = out.steps as f64 + 1.0;
             // On a ring every robot has two neighbours (one when n = 2).
@@ -237,6 +239,18 @@ fn bad_input_is_refused_before_the_run() {
     s.execution.physics_substeps = 1;
     s.grasp = coop_core::plant::manipulator::GraspSpec::Rigid;
     assert_eq!(refused(s).field, "execution.physics_substeps");
+
+    // A fixed-base two-link arm cannot set the tool's angle as well as its position: it is
+    // refused, by the placement or by the task's dof check.
+    let mut s = base();
+    let arm = s.robots[3].arm.as_mut().unwrap();
+    arm.base = coop_core::model::BaseKind::Fixed;
+    arm.links.truncate(2);
+    assert_eq!(refused(s).field, "robots[3].arm");
+
+    let mut s = base();
+    s.rounds_per_step = 0;
+    assert_eq!(refused(s).field, "rounds_per_step");
 
     let mut s = base();
     s.algorithm =

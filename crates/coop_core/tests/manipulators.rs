@@ -54,3 +54,15 @@ fn mixed_teams_and_point_masses_on_arms_are_refused() {
     let e = coop_core::scenario::Plan::build(s).unwrap_err().to_string();
     assert!(e.starts_with("initial.twist"), "{e}");
 }
+
+/// The wrist springs are checked on the load's side too: a light load feels all of them at once.
+#[test]
+fn a_light_load_under_stiff_wrists_needs_more_sub_steps() {
+    let mut s = common::manipulators(4, AlgorithmSpec::Consensus { values: None }, 0.1);
+    s.grasp = coop_core::plant::manipulator::GraspSpec::Rigid;
+    s.execution.physics_substeps = 8;
+    s.payload.mass_kg = Some(0.05);
+    s.payload.inertia_kg_m2 = Some(0.001);
+    let e = coop_core::scenario::Plan::build(s).unwrap_err().to_string();
+    assert!(e.starts_with("execution.physics_substeps"), "{e}");
+}

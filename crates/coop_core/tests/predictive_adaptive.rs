@@ -262,7 +262,10 @@ fn exact_models_without_noise_track_a_turning_load() {
 fn coordinator_traffic_grows_linearly_while_a_leafs_does_not() {
     let mut coord = Vec::new();
     for n in [2usize, 4, 8, 16] {
-        let out = run(scenario(spec(n), n, 0.02), &mut Silent).unwrap();
+        let mut s = scenario(spec(n), n, 0.02);
+        // Sixteen wrists on one load: the load side of the springs needs finer sub-steps.
+        s.execution.physics_substeps = if n > 8 { 8 } else { 4 };
+        let out = run(s, &mut Silent).unwrap();
         let steps = out.steps as f64 + 1.0;
         let per_step = |i: usize| {
             let c = out.net_totals[i];
@@ -367,4 +370,23 @@ fn bad_input_is_refused_and_weak_conditions_are_warned() {
     let has = |needle: &str| out.warnings.iter().any(|w| w.contains(needle));
     assert!(has("k_i·dt = 1.500"), "{:#?}", out.warnings);
     assert!(has("2 step(s) after their reading"), "{:#?}", out.warnings);
+}
+
+/// A crashed coordinator leaves the others without answers: after STALE_STEPS they hold still
+/// (zero acceleration, zero wrench) instead of repeating the last command for ever, and say so.
+#[test]
+fn robots_hold_still_when_the_coordinator_falls_silent() {
+    let mut s = scenario(spec(4), 4, 1.0);
+    s.channel.crashes = vec![coop_core::net::Crash { robot: 0, t_s: 0.3 }];
+    let out = run(s, &mut Silent).unwrap();
+    assert!(
+        out.warnings.iter().any(|w| w.contains("held still")),
+        "{:?}",
+        out.warnings
+    );
+    // The load does not run away: its speed at the end stays that of a few held steps.
+    let r = &out.recording;
+    let last = r.len() - 1;
+    let v = (r.payload_twist[3 * last].powi(2) + r.payload_twist[3 * last + 1].powi(2)).sqrt();
+    assert!(v < 0.05, "load speed {v} m/s after the crash");
 }

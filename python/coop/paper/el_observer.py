@@ -67,7 +67,8 @@ def scenario(case: str = "interaction", n: int = 4, noise: float = 1.0, seed: in
         duration_s=duration_s,
         dt_s=DT_S,
         seed=seed,
-        execution={"physics_substeps": SUBSTEPS},
+        # More wrists on one load stiffen its side of the springs: finer sub-steps past 8 robots.
+        execution={"physics_substeps": SUBSTEPS if n <= 8 else 2 * SUBSTEPS},
     )
 
 

@@ -44,7 +44,7 @@ def scenario(case: str = "interaction", n: int = 4, noise: float = 1.0, seed: in
         duration_s=duration_s,
         dt_s=task.DT_S,
         seed=seed,
-        execution={"physics_substeps": task.SUBSTEPS},
+        execution={"physics_substeps": task.SUBSTEPS if n <= 8 else 2 * task.SUBSTEPS},
     )
 
 

@@ -143,14 +143,16 @@ pub fn place(
     })
 }
 
-/// The explicit wrist spring is stable only while K·dt²/m and D·dt/m stay small, m the
-/// smallest effective mass (inertia) at the tool; this asks for ≤ 0.5 each, at the initial
-/// configuration, and says which sub-step count would do. The effective mass is
-/// 1/λ_max(J_p M⁻¹ J_pᵀ) (translation) and 1/(J_φ M⁻¹ J_φᵀ) (rotation): the load adds mass, so
-/// this is conservative.
+/// The explicit wrist springs are stable only while K·h²/m and D·h/m stay small (h the
+/// sub-step), on both sides of every spring: at each tool, m its smallest effective mass
+/// (inertia), 1/λ_max(J_p M⁻¹ J_pᵀ) (translation) and 1/(J_φ M⁻¹ J_φᵀ) (rotation), at the
+/// initial configuration; at the load, which feels all N springs at once, its mass and inertia
+/// against ΣK, ΣD and Σ(K_r + K |r_i|²), Σ(D_r + D |r_i|²) (r_i from its centre of mass to grasp
+/// i). This asks for ≤ 0.5 each and says which sub-step count would do.
 pub fn check_wrist(
     grasp: &GraspSpec,
     mounts: &[ManipulatorMount],
+    load: (f64, f64, Vector2<f64>),
     dt_s: f64,
     substeps: u32,
 ) -> Result<(), ScenarioError> {
@@ -194,6 +196,20 @@ pub fn check_wrist(
             need = need.max(s_k.max(s_d).ceil() as u32);
         }
     }
+    let (m_load, i_load, com) = load;
+    let (mut k_lin, mut d_lin, mut k_rot, mut d_rot) = (0.0, 0.0, 0.0, 0.0);
+    for m in mounts {
+        let r2 = (Vector2::new(m.grasp_in_load[0], m.grasp_in_load[1]) - com).norm_squared();
+        k_lin += w.stiffness_n_per_m;
+        d_lin += w.damping_n_s_per_m;
+        k_rot += w.stiffness_n_m_per_rad + w.stiffness_n_per_m * r2;
+        d_rot += w.damping_n_m_s_per_rad + w.damping_n_s_per_m * r2;
+    }
+    for (k, d, inv_m) in [(k_lin, d_lin, 1.0 / m_load), (k_rot, d_rot, 1.0 / i_load)] {
+        let s_k = (k * inv_m * dt_s * dt_s / 0.5).sqrt();
+        let s_d = d * inv_m * dt_s / 0.5;
+        need = need.max(s_k.max(s_d).ceil() as u32);
+    }
     if substeps < need {
         return Err(ScenarioError::new(
             "execution.physics_substeps",
@@ -202,6 +218,25 @@ pub fn check_wrist(
                  it needs at least {need} at dt_s = {dt_s} (or a softer `grasp`)"
             ),
         ));
+    }
+    Ok(())
+}
+
+/// The manipulator algorithms control a 3-D tool pose (x, y, φ): an arm with fewer than three
+/// coordinates cannot follow it (J Jᵀ is singular), so it is refused for them.
+pub fn check_task_dof(plan: &super::Plan, algorithm: &str) -> Result<(), ScenarioError> {
+    if let Some(arms) = &plan.arms {
+        for (i, m) in arms.robots.iter().enumerate() {
+            if m.arm.dof() < 3 {
+                return Err(ScenarioError::new(
+                    format!("robots[{i}].arm"),
+                    format!(
+                        "{algorithm} controls the tool's x, y and angle: the arm needs at least 3 coordinates, this one has {}",
+                        m.arm.dof()
+                    ),
+                ));
+            }
+        }
     }
     Ok(())
 }

@@ -127,6 +127,11 @@ fn arm_world(
     check_wrist(
         &spec.grasp,
         &mounts,
+        (
+            plant.load_mass_kg,
+            plant.load_inertia_kg_m2,
+            plant.load_com_in_body,
+        ),
         spec.dt_s,
         spec.execution.physics_substeps,
     )?;

@@ -80,6 +80,8 @@ pub struct ElObserverAgent {
     t_s: f64,
     /// The load angle of the last reading, to unwrap the next one.
     phi_last: Option<f64>,
+    /// Steps at which J_i Jᵢᵀ could not be inverted: the robot applied nothing (reported).
+    singular_steps: u64,
     // Probes.
     x_meas: Vector3<f64>,
     h_int_hat: Vector3<f64>,
@@ -122,6 +124,7 @@ impl ElObserverAgent {
             sense: None,
             t_s: 0.0,
             phi_last: None,
+            singular_steps: 0,
             x_meas: Vector3::zeros(),
             h_int_hat: Vector3::zeros(),
             kappa: 0.0,
@@ -373,6 +376,7 @@ impl Agent for ElObserverAgent {
         // (26): q̇_r = J†(ẋ_r) + q̇_n, q̈_r = J† ẍ_r + J̇† ẋ_r + q̈_n.
         let j = &kin.j;
         let Some(jjt_inv) = (j * j.transpose()).try_inverse() else {
+            self.singular_steps += 1;
             return Command::Idle;
         };
         let j_pinv = j.transpose() * &jjt_inv;
@@ -439,6 +443,15 @@ impl Agent for ElObserverAgent {
         row.u_f(&self.u_f);
         row.kappa(self.kappa);
         row.q_err(self.q_err_norm);
+    }
+
+    fn report(&self, out: &mut Vec<String>) {
+        if self.singular_steps > 0 {
+            out.push(format!(
+                "at {} step(s) the arm's Jacobian was singular (J Jᵀ not invertible): the robot applied no torque there",
+                self.singular_steps
+            ));
+        }
     }
 
     fn state_bytes(&self) -> usize {

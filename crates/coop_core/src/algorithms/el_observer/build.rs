@@ -56,6 +56,13 @@ pub fn check(plan: &Plan, spec: &ElObserverSpec) -> Result<(), ScenarioError> {
             "el_observer needs a connected graph: the reference and the team's state reach every robot only through it",
         ));
     }
+    crate::scenario::arms::check_task_dof(plan, "el_observer")?;
+    if plan.spec.rounds_per_step == 0 {
+        return Err(ScenarioError::new(
+            "rounds_per_step",
+            "el_observer needs at least one communication round per step: its observer and reference estimate run in it",
+        ));
+    }
     let dt = plan.spec.dt_s;
     // Explicit Euler of the observer (17): stable while k_o·dt·(2 d_max + 1) < 2 (the
     // spectrum of L + Π_i lies in [0, 2 d_max + 1]); of the momentum observer (36): K·dt < 2.
@@ -213,7 +220,9 @@ pub fn singular_ahead(plan: &Plan, spec: &ElObserverSpec) -> Vec<String> {
                     target[1] - now[1],
                     target[2] - now[2],
                 );
-                let Some(inv) = (&j * j.transpose()).try_inverse() else {
+                // Damped least squares, so a near-singular arm does not jump elbows.
+                let damped = &j * j.transpose() + nalgebra::Matrix3::identity() * 1e-6;
+                let Some(inv) = damped.try_inverse() else {
                     break;
                 };
                 q += j.transpose() * inv * e;

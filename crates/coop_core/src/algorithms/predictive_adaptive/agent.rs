@@ -45,17 +45,25 @@ pub struct PredictiveAdaptiveAgent {
     coordinator_id: RobotId,
     robot: Robot,
     hub: Option<Box<Hub>>,
-    /// The command in force and the step tag of the data behind it.
-    command: Option<(Answer, u8)>,
+    /// The command in force and the step of the data behind it (rebuilt from the wire's
+    /// one-byte tag when it arrives: a tag names a step less than 256 steps back).
+    command: Option<(Answer, u64)>,
     /// This step's index, round(t/dt): the same on every robot, so tags agree.
     step: u64,
     t_s: f64,
     dt_s: f64,
     sensed: bool,
     /// How many steps old the data behind the last applied command were, and the most seen.
-    delay: u8,
-    max_delay: u8,
+    delay: u64,
+    max_delay: u64,
+    /// Steps this robot held still because the coordinator's last answer was older than
+    /// [`STALE_STEPS`] (lost messages, a crashed coordinator).
+    held_steps: u64,
 }
+
+/// A command older than this many steps is not applied: the robot holds still (ā = 0, μ = 0)
+/// instead of repeating an old acceleration for ever.
+pub const STALE_STEPS: u64 = 10;
 
 impl PredictiveAdaptiveAgent {
     #[must_use]
@@ -83,11 +91,18 @@ impl PredictiveAdaptiveAgent {
             sensed: false,
             delay: 0,
             max_delay: 0,
+            held_steps: 0,
         }
     }
 
     fn tag(&self) -> u8 {
         (self.step % 256) as u8
+    }
+
+    /// The step a one-byte tag names: the latest step ≤ now with that tag.
+    fn step_of(&self, tag: u8) -> u64 {
+        self.step
+            .saturating_sub(u64::from(self.tag().wrapping_sub(tag)))
     }
 
     /// Runs the coordinator once this step, if every robot has ever reported; sends the leaves
@@ -112,10 +127,11 @@ impl PredictiveAdaptiveAgent {
             .max()
             .unwrap_or(0);
         let data_tag = tag.wrapping_sub(oldest);
+        let data_step = hub_step_of(self.step, tag, data_tag);
         let answers = hub.core.compute(t_s, &ups);
         for (j, a) in answers.iter().enumerate() {
             if j == me {
-                self.command = Some((*a, data_tag));
+                self.command = Some((*a, data_step));
             } else {
                 // Every robot is a neighbour of the centre (checked when the run is built).
                 let _ = out.send(
@@ -172,12 +188,13 @@ impl Agent for PredictiveAdaptiveAgent {
                     }
                 }
                 (PredictiveAdaptiveMsg::Down(d), None) if from == self.coordinator_id => {
+                    let step = self.step_of(d.step);
                     self.command = Some((
                         Answer {
                             accel: Vector3::from(d.accel),
                             wrench: Vector3::from(d.wrench),
                         },
-                        d.step,
+                        step,
                     ));
                 }
                 _ => {}
@@ -205,16 +222,19 @@ impl Agent for PredictiveAdaptiveAgent {
         if !self.sensed {
             return Command::Idle;
         }
-        // Before the first answer: hold still (ā = 0, μ = 0).
-        let (a, tag) = self.command.unwrap_or((
-            Answer {
-                accel: Vector3::zeros(),
-                wrench: Vector3::zeros(),
-            },
-            self.tag(),
-        ));
-        self.delay = self.tag().wrapping_sub(tag);
-        self.max_delay = self.max_delay.max(self.delay);
+        // Before the first answer, or when the last one is too old: hold still (ā = 0, μ = 0).
+        let still = Answer {
+            accel: Vector3::zeros(),
+            wrench: Vector3::zeros(),
+        };
+        let (mut a, data_step) = self.command.unwrap_or((still, self.step));
+        self.delay = self.step - data_step.min(self.step);
+        if self.delay > STALE_STEPS {
+            a = still;
+            self.held_steps += 1;
+        } else {
+            self.max_delay = self.max_delay.max(self.delay);
+        }
         Command::Generalized(self.robot.torque(&a.accel, &a.wrench))
     }
 
@@ -228,7 +248,7 @@ impl Agent for PredictiveAdaptiveAgent {
         if let Some((a, _)) = &self.command {
             row.mu(&a.wrench);
         }
-        row.delay(f64::from(self.delay));
+        row.delay(self.delay as f64);
         row.rejected(self.robot.rejected as f64);
         if let Some(hub) = &self.hub {
             let c = &hub.core;
@@ -255,6 +275,13 @@ impl Agent for PredictiveAdaptiveAgent {
                 "at {} step(s) the arm estimate π̂ was outside C_r at the current configuration: the \
                  control law used the initial model there",
                 self.robot.fallbacks
+            ));
+        }
+        if self.held_steps > 0 {
+            out.push(format!(
+                "held still for {} step(s): the coordinator's last answer was more than {STALE_STEPS} \
+                 steps old (lost messages or a crashed coordinator)",
+                self.held_steps
             ));
         }
         if self.max_delay > 0 {
@@ -303,4 +330,9 @@ impl Agent for PredictiveAdaptiveAgent {
         });
         std::mem::size_of_val(self) + robot + hub
     }
+}
+
+/// The step of the data behind the coordinator's answer: `oldest` steps before `now`.
+fn hub_step_of(now: u64, tag: u8, data_tag: u8) -> u64 {
+    now.saturating_sub(u64::from(tag.wrapping_sub(data_tag)))
 }

@@ -63,16 +63,17 @@ pub fn config(plan: &Plan, spec: &PredictiveAdaptiveSpec, i: usize) -> Predictiv
     }
 }
 
-/// P̂_2(0) = (m̂, 0, 0, Î_O): the given guesses, or the scenario's load with its inertia moved
-/// to O, both times (1 − model_error); the centre of mass first believed at O.
+/// P̂_2(0) = (m̂, 0, 0, Î_O): the given guesses, or the scenario's mass and inertia about the
+/// centre of mass, both times (1 − model_error); the centre of mass first believed at O, so
+/// the first inertia about O is the one about the centre of mass (the guess carries no truth
+/// about where the centre of mass is).
 #[must_use]
 pub fn load_guess(plan: &Plan, spec: &PredictiveAdaptiveSpec) -> [f64; 4] {
     let f = 1.0 - spec.model_error;
-    let c = plan.plant.load_com_in_body;
     let m = spec.object_mass_kg.unwrap_or(f * plan.plant.load_mass_kg);
-    let i_o = spec.object_inertia_kg_m2.unwrap_or(
-        f * (plan.plant.load_inertia_kg_m2 + plan.plant.load_mass_kg * c.norm_squared()),
-    );
+    let i_o = spec
+        .object_inertia_kg_m2
+        .unwrap_or(f * plan.plant.load_inertia_kg_m2);
     [m, 0.0, 0.0, i_o]
 }
 
@@ -80,6 +81,7 @@ pub fn load_guess(plan: &Plan, spec: &PredictiveAdaptiveSpec) -> [f64; 4] {
 /// algorithm's topology: every robot talks to the coordinator and to nobody else), and enough
 /// rounds to communicate at all.
 pub fn check(plan: &Plan, spec: &PredictiveAdaptiveSpec) -> Result<(), ScenarioError> {
+    crate::scenario::arms::check_task_dof(plan, "predictive_adaptive")?;
     let n = plan.n() as u32;
     let c = spec.coordinator;
     let star = (0..n).all(|i| {
