@@ -43,6 +43,13 @@ def test_el_observer_example_matches_the_builder():
     assert coop.Scenario.from_file(path).validate() == el_observer.scenario("interaction").validate()
 
 
+def test_predictive_adaptive_example_matches_the_builder():
+    from coop.paper import predictive_adaptive
+
+    path = pathlib.Path(__file__).resolve().parent.parent / "examples" / "predictive-adaptive-interaction.toml"
+    assert coop.Scenario.from_file(path).validate() == predictive_adaptive.scenario("interaction").validate()
+
+
 def test_franchi_examples_match_the_builder():
     from coop.paper import franchi
 
