@@ -398,7 +398,8 @@ def predictive_adaptive_metrics(res: Any, case: str) -> dict:
     task_vec = pose[:, :2] - pos_d[:, :2]
     centroid = np.linalg.norm(res.payload.com - pos_d[:, :2], axis=1)
     task_vel = np.linalg.norm(res.payload.twist - vel_d, axis=1)
-    h_int = arms.internal_wrench(res)[last]
+    # The targets are in the load's frame, moments about its origin O: compare there.
+    h_int = arms.internal_wrench(res, about="origin")[last]
     want = alg.get("internal_wrench_desired")
     if want:
         th = pose[last, 2]

@@ -46,10 +46,14 @@ def load_point(res: Any) -> np.ndarray:
     return np.concatenate([res.payload.com, res.payload.pose[:, 2:3]], axis=1)
 
 
-def internal_wrench(res: Any) -> np.ndarray:
-    """(T, n, 3): each robot's true internal wrench at the centre of mass, world frame."""
+def internal_wrench(res: Any, about: str = "com") -> np.ndarray:
+    """(T, n, 3): each robot's true internal wrench, world frame, moments about the load's
+    centre of mass (``about="com"``, el_observer's load point) or its body-frame origin
+    (``"origin"``, predictive_adaptive's reference point O). Forces do not depend on the point;
+    the team-mean split is the same about either point only when the mean force is zero."""
     w = res.arms.wrench
-    r = res.robots.pos - res.payload.com[:, None, :]
+    point = res.payload.com if about == "com" else res.payload.pose[:, :2]
+    r = res.robots.pos - point[:, None, :]
     h = w.copy()
     h[..., 2] = w[..., 2] + r[..., 0] * w[..., 1] - r[..., 1] * w[..., 0]
     return h - h.mean(axis=1, keepdims=True)

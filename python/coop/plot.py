@@ -325,7 +325,7 @@ def plot_predictive_adaptive(res: Any, fig=None):
     ax.set_title("task error ‖z − z_d‖, estimate error (m)")
     ax.legend(fontsize=7)
     ax = axs[0, 1]
-    h = arms.internal_wrench(res)
+    h = arms.internal_wrench(res, about="origin")
     want = alg.get("internal_wrench_desired")
     th = res.payload.pose[:, 2]
     for r in range(res.n):
