@@ -249,6 +249,16 @@ def draw_arms(ax, res: Any, count: int = 5) -> None:
     ax.set_ylabel("y (m)")
 
 
+def draw_torques(ax, res: Any) -> None:
+    """Every robot's commanded generalized forces (base forces, joint torques) over time."""
+    tau = res.arms.tau
+    for r in range(res.n):
+        for j in range(tau.shape[2]):
+            if not np.isnan(tau[0, r, j]):
+                ax.plot(res.t, tau[:, r, j], color=f"C{r % 10}", lw=0.5)
+    ax.set_title("generalized forces τ_i (N, N·m)")
+
+
 def plot_el_observer(res: Any, fig=None):
     """The paper's figure types: observer error ‖x̃*‖, task error, task velocity error, internal
     wrenches per robot (against their targets), the adaptive gains κ_i, the joint torques, and
@@ -286,12 +296,7 @@ def plot_el_observer(res: Any, fig=None):
         ax.plot(t, k[:, r], color=f"C{r % 10}", lw=0.8)
     ax.set_title("adaptive gains κ_i")
     ax = axs[1, 1]
-    tau = res.arms.tau
-    for r in range(res.n):
-        for j in range(tau.shape[2]):
-            if not np.isnan(tau[0, r, j]):
-                ax.plot(t, tau[:, r, j], color=f"C{r % 10}", lw=0.5)
-    ax.set_title("generalized forces τ_i (N, N·m)")
+    draw_torques(ax, res)
     for a in axs.flat[:6]:
         a.set_xlabel("t (s)")
     gs = axs[1, 2].get_gridspec()
@@ -351,12 +356,7 @@ def plot_predictive_adaptive(res: Any, fig=None):
     ax.semilogy(t, res.estimates["gamma2_trace"][:, c, 0], "k--", lw=1.0)
     ax.set_title("least-squares covariance traces tr Γ")
     ax = axs[1, 0]
-    tau = res.arms.tau
-    for r in range(res.n):
-        for j in range(tau.shape[2]):
-            if not np.isnan(tau[0, r, j]):
-                ax.plot(t, tau[:, r, j], color=f"C{r % 10}", lw=0.5)
-    ax.set_title("generalized forces τ_i (N, N·m)")
+    draw_torques(ax, res)
     ax = axs[1, 1]
     mu = res.estimates["mu"]
     for r in range(res.n):

@@ -187,7 +187,8 @@ class Grasp:
 
     @staticmethod
     def rigid() -> dict:
-        """A stiff wrist (1e5 N/m, 1e3 N·m/rad): 0.1 mm under 10 N. Needs ~8 sub-steps at 1 ms."""
+        """A stiff wrist (1e5 N/m, 1e3 N·m/rad): 0.1 mm under 10 N. The reproduction's arms need 4 sub-steps at 1 ms
+        (validation computes the count for any team)."""
         return {"kind": "rigid"}
 
     @staticmethod

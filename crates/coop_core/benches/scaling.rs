@@ -291,6 +291,14 @@ fn el_observer_plan(n: u64, steps: u64, physics: bool) -> Plan {
     s.graph = GraphSpec::Ring;
     s.execution.threads = 1;
     s.execution.physics = physics;
+    if physics {
+        // More wrists on one load stiffen its side of the springs (validation says how much).
+        s.execution.physics_substeps = if n > 8 { 8 } else { 4 };
+    } else {
+        // The world is frozen: no spring acts, so none needs checking (the agents compute the
+        // same law on a zero wrench).
+        s.grasp = coop_core::plant::manipulator::GraspSpec::Released;
+    }
     s.record = RecordSpec {
         every: u32::MAX,
         channels: vec![],

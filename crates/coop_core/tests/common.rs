@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use coop_core::plant::Shape;
+use coop_core::record::Recording;
 use coop_core::scenario::*;
 
 /// The ring load of Farivarnejad & Berman Section VI: m_o = 1 kg, I_o = 0.33 kg·m², so a thin
@@ -171,4 +172,35 @@ pub fn manipulators(n: usize, algorithm: AlgorithmSpec, duration_s: f64) -> Scen
     s.rounds_per_step = 1;
     s.execution.physics_substeps = 4;
     s
+}
+
+/// A probe's data and width.
+pub fn probe<'a>(r: &'a Recording, name: &str) -> (&'a [f64], usize) {
+    let e = r.estimates.iter().find(|e| e.name == name).unwrap();
+    (&e.data, e.width)
+}
+
+/// Each robot's true internal wrench at the load's centre of mass at sample k:
+/// h_i − (1/N) Σ_j h_j, with each wrist moment moved from the tip to the centre of mass.
+pub fn internal_wrench(r: &Recording, k: usize) -> Vec<[f64; 3]> {
+    let n = r.n;
+    let c = [r.payload_com[2 * k], r.payload_com[2 * k + 1]];
+    let h: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let w = &r.wrench[3 * (k * n + i)..3 * (k * n + i) + 3];
+            let p = &r.robot_pos[2 * (k * n + i)..2 * (k * n + i) + 2];
+            let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+            [w[0], w[1], w[2] + dx * w[1] - dy * w[0]]
+        })
+        .collect();
+    let mean: Vec<f64> = (0..3)
+        .map(|c| h.iter().map(|v| v[c]).sum::<f64>() / n as f64)
+        .collect();
+    h.iter()
+        .map(|v| [v[0] - mean[0], v[1] - mean[1], v[2] - mean[2]])
+        .collect()
+}
+
+pub fn norm3(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }

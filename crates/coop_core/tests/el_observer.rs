@@ -5,8 +5,9 @@
 
 mod common;
 
+use common::{internal_wrench, norm3, probe};
+
 use coop_core::algorithms::el_observer::*;
-use coop_core::record::Recording;
 use coop_core::scenario::{AlgorithmSpec, GraphSpec, ScenarioSpec};
 use coop_core::sim::{Silent, run};
 
@@ -50,36 +51,6 @@ fn scenario(e: ElObserverSpec, n: usize, duration_s: f64) -> ScenarioSpec {
     s.noise.joint_vel_std = 0.002;
     s.noise.wrench_std = 0.2;
     s
-}
-
-fn probe<'a>(r: &'a Recording, name: &str) -> (&'a [f64], usize) {
-    let e = r.estimates.iter().find(|e| e.name == name).unwrap();
-    (&e.data, e.width)
-}
-
-/// Each robot's true internal wrench at the load's centre of mass at sample k:
-/// h_i − (1/N) Σ_j h_j, with each wrist moment moved from the tip to the centre of mass.
-fn internal_wrench(r: &Recording, k: usize) -> Vec<[f64; 3]> {
-    let n = r.n;
-    let c = [r.payload_com[2 * k], r.payload_com[2 * k + 1]];
-    let h: Vec<[f64; 3]> = (0..n)
-        .map(|i| {
-            let w = &r.wrench[3 * (k * n + i)..3 * (k * n + i) + 3];
-            let p = &r.robot_pos[2 * (k * n + i)..2 * (k * n + i) + 2];
-            let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
-            [w[0], w[1], w[2] + dx * w[1] - dy * w[0]]
-        })
-        .collect();
-    let mean: Vec<f64> = (0..3)
-        .map(|c| h.iter().map(|v| v[c]).sum::<f64>() / n as f64)
-        .collect();
-    h.iter()
-        .map(|v| [v[0] - mean[0], v[1] - mean[1], v[2] - mean[2]])
-        .collect()
-}
-
-fn norm3(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 /// Case 2 with the stated noise: the load ends within 1 mm of the reference, each robot's

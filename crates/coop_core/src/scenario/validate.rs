@@ -544,49 +544,19 @@ fn validate_el_observer(e: &crate::algorithms::el_observer::ElObserverSpec, n: u
             );
         }
     }
-    let r = &e.reference;
-    finite_all("algorithm.reference.from", &r.from)?;
-    finite_all("algorithm.reference.to", &r.to)?;
-    non_negative("algorithm.reference.t0_s", r.t0_s)?;
-    positive("algorithm.reference.duration_s", r.duration_s)?;
-    for (name, v) in [
-        ("internal_wrench_desired", e.internal_wrench_desired.len()),
-        ("grasp_offset_error_m", e.grasp_offset_error_m.len()),
-    ] {
-        if v != 0 && v != n as usize {
-            return err(
-                format!("algorithm.{name}"),
-                format!("needs one entry per robot ({n}) or none, got {v}"),
-            );
-        }
-    }
-    let mut sum = [0.0; 3];
-    let mut scale = 0.0;
-    for (i, h) in e.internal_wrench_desired.iter().enumerate() {
-        finite_all(&format!("algorithm.internal_wrench_desired[{i}]"), h)?;
-        for c in 0..3 {
-            sum[c] += h[c];
-            scale += h[c].abs();
-        }
-    }
-    if sum.iter().any(|s| s.abs() > 1e-9 * (1.0 + scale)) {
+    validate_move(&e.reference)?;
+    validate_internal_wrenches(&e.internal_wrench_desired, n, "")?;
+    let k = e.grasp_offset_error_m.len();
+    if k != 0 && k != n as usize {
         return err(
-            "algorithm.internal_wrench_desired",
-            format!(
-                "internal wrenches must sum to zero (they would move the load otherwise): the sum is {sum:?}"
-            ),
+            "algorithm.grasp_offset_error_m",
+            format!("needs one entry per robot ({n}) or none, got {k}"),
         );
     }
     for (i, d) in e.grasp_offset_error_m.iter().enumerate() {
         finite_all(&format!("algorithm.grasp_offset_error_m[{i}]"), d)?;
     }
-    finite("algorithm.model_error", e.model_error)?;
-    if !(0.0..0.9).contains(&e.model_error) {
-        return err(
-            "algorithm.model_error",
-            format!("must be in [0, 0.9), got {}", e.model_error),
-        );
-    }
+    validate_model_error(e.model_error)?;
     let g = &e.gains;
     for (name, v) in [
         ("k_o", g.k_o),
@@ -623,43 +593,13 @@ fn validate_predictive_adaptive(
             format!("robot {} does not exist (robots are 0..{n})", p.coordinator),
         );
     }
-    let r = &p.reference;
-    finite_all("algorithm.reference.from", &r.from)?;
-    finite_all("algorithm.reference.to", &r.to)?;
-    non_negative("algorithm.reference.t0_s", r.t0_s)?;
-    positive("algorithm.reference.duration_s", r.duration_s)?;
-    let k = p.internal_wrench_desired.len();
-    if k != 0 && k != n as usize {
-        return err(
-            "algorithm.internal_wrench_desired",
-            format!("needs one entry per robot ({n}) or none, got {k}"),
-        );
-    }
-    let mut sum = [0.0; 3];
-    let mut scale = 0.0;
-    for (i, h) in p.internal_wrench_desired.iter().enumerate() {
-        finite_all(&format!("algorithm.internal_wrench_desired[{i}]"), h)?;
-        for c in 0..3 {
-            sum[c] += h[c];
-            scale += h[c].abs();
-        }
-    }
-    if sum.iter().any(|s| s.abs() > 1e-9 * (1.0 + scale)) {
-        return err(
-            "algorithm.internal_wrench_desired",
-            format!(
-                "internal wrenches (moments about the load's origin) must sum to zero — that is \
-                 F_I,d ∈ 𝒩(G), they would move the load otherwise: the sum is {sum:?}"
-            ),
-        );
-    }
-    finite("algorithm.model_error", p.model_error)?;
-    if !(0.0..0.9).contains(&p.model_error) {
-        return err(
-            "algorithm.model_error",
-            format!("must be in [0, 0.9), got {}", p.model_error),
-        );
-    }
+    validate_move(&p.reference)?;
+    validate_internal_wrenches(
+        &p.internal_wrench_desired,
+        n,
+        " (moments about the load's origin; that is F_I,d ∈ 𝒩(G))",
+    )?;
+    validate_model_error(p.model_error)?;
     if let Some(m) = p.object_mass_kg {
         positive("algorithm.object_mass_kg", m)?;
     }
@@ -689,6 +629,56 @@ fn validate_predictive_adaptive(
         ("load_weight", pr.load_weight),
     ] {
         positive(&format!("algorithm.prior.{name}"), v)?;
+    }
+    Ok(())
+}
+
+/// A manipulator algorithm's `reference` move.
+fn validate_move(r: &crate::algorithms::el_observer::MoveSpec) -> R {
+    finite_all("algorithm.reference.from", &r.from)?;
+    finite_all("algorithm.reference.to", &r.to)?;
+    non_negative("algorithm.reference.t0_s", r.t0_s)?;
+    positive("algorithm.reference.duration_s", r.duration_s)
+}
+
+/// One desired internal wrench per robot (or none), finite, summing to zero: internal wrenches
+/// do no work on the load. `note` says about which point the moments are.
+fn validate_internal_wrenches(hs: &[[f64; 3]], n: u32, note: &str) -> R {
+    let field = "algorithm.internal_wrench_desired";
+    if !hs.is_empty() && hs.len() != n as usize {
+        return err(
+            field,
+            format!("needs one entry per robot ({n}) or none, got {}", hs.len()),
+        );
+    }
+    let mut sum = [0.0; 3];
+    let mut scale = 0.0;
+    for (i, h) in hs.iter().enumerate() {
+        finite_all(&format!("{field}[{i}]"), h)?;
+        for c in 0..3 {
+            sum[c] += h[c];
+            scale += h[c].abs();
+        }
+    }
+    if sum.iter().any(|s| s.abs() > 1e-9 * (1.0 + scale)) {
+        return err(
+            field,
+            format!(
+                "internal wrenches{note} must sum to zero (they would move the load otherwise): the sum is {sum:?}"
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// The relative model error of a manipulator algorithm.
+fn validate_model_error(v: f64) -> R {
+    finite("algorithm.model_error", v)?;
+    if !(0.0..0.9).contains(&v) {
+        return err(
+            "algorithm.model_error",
+            format!("must be in [0, 0.9), got {v}"),
+        );
     }
     Ok(())
 }

@@ -80,6 +80,8 @@ pub struct ElObserverAgent {
     t_s: f64,
     /// The load angle of the last reading, to unwrap the next one.
     phi_last: Option<f64>,
+    /// This step's kinematics, from `sense`.
+    kin: Option<Kin>,
     /// Steps at which J_i Jᵢᵀ could not be inverted: the robot applied nothing (reported).
     singular_steps: u64,
     // Probes.
@@ -124,6 +126,7 @@ impl ElObserverAgent {
             sense: None,
             t_s: 0.0,
             phi_last: None,
+            kin: None,
             singular_steps: 0,
             x_meas: Vector3::zeros(),
             h_int_hat: Vector3::zeros(),
@@ -227,9 +230,17 @@ impl Agent for ElObserverAgent {
         super::probes::specs(n)
     }
 
+    /// Reads the sensors and computes this step's kinematics once, for the exchange and the
+    /// law alike.
     fn sense(&mut self, local: &Local) {
         self.t_s = local.t_s;
         self.sense = local.arm;
+        self.kin = local
+            .arm
+            .map(|a| self.kinematics(&a.q[..a.dof], &a.qd[..a.dof]));
+        if let Some(k) = &self.kin {
+            self.phi_last = Some(k.x[2]);
+        }
     }
 
     /// (15), (17)–(18): one consensus round on the reference estimate and the global state.
@@ -242,22 +253,25 @@ impl Agent for ElObserverAgent {
         for (from, msg) in inbox.iter() {
             if let Ok(k) = self.neighbors.binary_search(&from) {
                 if msg.x_hat.len() == self.x_hat.len() && msg.zeta.len() == self.m() {
-                    self.heard[k] = Some(msg.clone());
+                    // Reuse the neighbour's buffers: no allocation once every one was heard.
+                    match &mut self.heard[k] {
+                        Some(h) => h.clone_from(msg),
+                        slot => *slot = Some(msg.clone()),
+                    }
                 }
             }
         }
         if round > 0 {
             return;
         }
-        let Some(sense) = self.sense else { return };
-        let dof = sense.dof;
-        let kin = self.kinematics(&sense.q[..dof], &sense.qd[..dof]);
+        let (Some(sense), Some(x)) = (self.sense, self.kin.as_ref().map(|k| k.x)) else {
+            return;
+        };
         if self.q_rest.is_none() {
             self.q_rest = Some(sense.q);
-            self.initialise(&kin.x);
+            self.initialise(&x);
         }
-        self.x_meas = kin.x;
-        self.phi_last = Some(kin.x[2]);
+        self.x_meas = x;
         let (n, m, i) = (self.cfg.n, self.m(), self.id);
         let g = self.cfg.gains;
         // (15): position- and velocity-level consensus errors, plus the reference for a leader.
@@ -294,7 +308,7 @@ impl Agent for ElObserverAgent {
                     cons += msg.x_hat[k] - self.x_hat[k];
                 }
                 if j == i {
-                    cons += kin.x[c] - self.x_hat[k];
+                    cons += x[c] - self.x_hat[k];
                 }
                 self.x_hat_dot[k] = g.k_o * cons + v_c;
             }
@@ -327,9 +341,11 @@ impl Agent for ElObserverAgent {
         let Some(sense) = self.sense else {
             return Command::Idle;
         };
+        let Some(kin) = self.kin.take() else {
+            return Command::Idle;
+        };
         let dof = sense.dof;
         let (q, qd) = (&sense.q[..dof], &sense.qd[..dof]);
-        let kin = self.kinematics(q, qd);
         let g = self.cfg.gains;
         let dt = self.dt_s;
         let n = self.cfg.n as f64;
