@@ -46,6 +46,8 @@ pub enum RouteError {
     NotANeighbour { from: u32, to: u32 },
     #[error("invalid channel model: {0}")]
     InvalidChannel(String),
+    #[error("round {now} played after round {last}: rounds must increase")]
+    RoundOrder { now: u64, last: u64 },
 }
 
 /// Bytes that are not a valid wire envelope. Decoding never panics and never allocates from an

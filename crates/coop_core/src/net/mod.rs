@@ -5,12 +5,18 @@
 //! and keeps per-robot [`NetCounters`]. Sizes are postcard-encoded wire sizes ([`wire`]).
 
 mod accounting;
+mod arena;
 mod channel;
+mod faults;
+mod mailbox;
 mod message;
 mod router;
+mod topology;
 pub mod wire;
 
 pub use accounting::NetCounters;
 pub use channel::{ChannelModel, Crash, LinkFailure};
 pub use message::{Message, encoded_len};
-pub use router::{Inbox, Outbox, Router};
+pub use mailbox::{Inbox, InboxIter, Outbox};
+pub use router::{RoundView, Router, UnitPort};
+pub use topology::{Layout, Topology, unit_size};

@@ -1,19 +1,33 @@
 //! The router: moves messages along graph edges only, through the channel model.
 //!
-//! One control step has R synchronous rounds. Each round has two phases over double buffers:
+//! A round has three per-robot operations, each touching only that robot's own records:
 //!
-//! * **read/write** (parallel over receivers): every live agent reads its [`Inbox`] — a view of
-//!   the messages on its incoming edges whose delivery round has come — and writes its
-//!   [`Outbox`], a buffer of its own. Nothing shared is mutated.
-//! * **move** (parallel over senders): each sender retires the messages its receivers just saw
-//!   and enqueues what it wrote, deciding drops from its own random stream. Every sender owns
-//!   its outgoing queues, so no two threads touch the same queue.
+//! * **stage** (a live robot): count what came due for it, show it its [`Inbox`] (a view of
+//!   its neighbours' records in the arenas that came due), and let it write its [`Outbox`]
+//!   into its own record of this round's arena;
+//! * **commit** (a live robot): decide, from its own random stream and the channel model,
+//!   which of its messages enter which inbox, and count them sent or dropped;
+//! * **retire** (every robot, crashed or not): count its messages that came due this round as
+//!   delivered, or dropped if their receiver crashed in flight.
 //!
-//! Per-edge order is FIFO and latency is constant, so each queue is sorted by delivery round.
+//! Because no operation writes anything another robot reads in the same round (arenas are read
+//! `latency` rounds after they are written, see [`super::arena`]), the three can run robot by
+//! robot in one pass — what the simulation loop does ([`Router::round`]), fused with sensing
+//! and acting, unit by unit in parallel — or as two phases over all robots
+//! ([`Router::exchange`], then [`Router::deliver_and_send`]), which can still void a round in
+//! which some robot addressed a non-neighbour. Both orders give the same messages and the same
+//! counters; serial and parallel give the same bits.
+//!
+//! Rounds must be given in increasing order; they may skip numbers (then messages come due in
+//! the first round at or after their delivery round).
 
 use super::accounting::NetCounters;
+use super::arena::{Arena, Mode, Out, Pool};
 use super::channel::ChannelModel;
+use super::faults::Faults;
+use super::mailbox::{Due, Inbox, Outbox};
 use super::message::{Message, encoded_len};
+use super::topology::{Layout, Topology};
 use super::wire::{self, envelope_len};
 use crate::error::{RouteError, WireError};
 use crate::graph::CommGraph;
@@ -21,241 +35,388 @@ use crate::ids::{RobotId, Stream, rng_for};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use std::collections::VecDeque;
 
-#[derive(Debug, Clone)]
-struct InFlight<M> {
-    deliver_round: u64,
-    bytes: u32,
-    msg: M,
-}
-
-/// Everything a sender owns: its outgoing queues (one per neighbour slot), its sequence
-/// numbers, its channel stream and its counters.
-#[derive(Debug)]
-struct Sender<M> {
-    queues: Vec<VecDeque<InFlight<M>>>,
-    seq: Vec<u64>,
-    rng: ChaCha8Rng,
-    counters: NetCounters,
-    /// Scheduled link failures on this sender's edges: (slot, t0_s, t1_s).
-    down: Vec<(usize, f64, f64)>,
-    /// First wire failure in round-trip mode.
-    wire_error: Option<WireError>,
-    /// Bytes put on each edge this round (kept only with a byte budget).
-    budget_used: Vec<u64>,
-}
-
-/// The write buffer of one robot for the current round.
-#[derive(Debug)]
-pub struct Mailbox<M> {
-    pending: Vec<(u32, M)>,
-    error: Option<RouteError>,
-    msgs_received: u64,
-    bytes_received: u64,
-}
-
-/// Messages that have arrived for one robot this round, in neighbour order and FIFO per edge.
-pub struct Inbox<'a, M> {
-    me: RobotId,
-    graph: &'a CommGraph,
-    senders: &'a [Sender<M>],
-    rev_slot: &'a [u32],
-    first_edge: usize,
+/// The round being played.
+#[derive(Debug, Clone, Copy)]
+struct RoundState {
     now: u64,
+    t_s: f64,
+    /// Its messages came due in rounds (by call index) `due_first..due_first + due_count`.
+    due_first: u64,
+    due_count: usize,
+    /// Staged by `exchange`, not yet committed.
+    staged: bool,
 }
 
-impl<'a, M> Inbox<'a, M> {
-    /// (sender, message) pairs, grouped by neighbour in id order, oldest first.
-    pub fn iter(&self) -> impl Iterator<Item = (RobotId, &'a M)> + '_ {
-        let now = self.now;
-        self.graph
-            .neighbors(self.me)
-            .iter()
-            .enumerate()
-            .flat_map(move |(s, &k)| {
-                let q =
-                    &self.senders[k as usize].queues[self.rev_slot[self.first_edge + s] as usize];
-                q.iter()
-                    .take_while(move |m| m.deliver_round <= now)
-                    .map(move |m| (k, &m.msg))
-            })
-    }
+/// Errors seen in one unit during a round.
+#[derive(Debug, Default)]
+struct UnitStatus {
+    /// The lowest robot id that addressed a non-neighbour, with its first such error.
+    route: Option<(RobotId, RouteError)>,
+    /// The first payload that failed its wire round trip (lowest position).
+    wire: Option<WireError>,
+}
 
+/// What every unit reads during a round: the topology, the channel, the arenas that came due.
+pub struct RoundView<'r, M> {
+    topo: &'r Topology,
+    faults: &'r Faults,
+    due: Due<'r, M>,
+    now: u64,
+    t_s: f64,
+    roundtrip: bool,
+}
+
+impl<M> RoundView<'_, M> {
+    /// Whether the robot at `position` is running this round.
+    #[inline]
     #[must_use]
-    pub fn len(&self) -> usize {
-        self.iter().count()
-    }
-
-    #[must_use]
-    pub fn is_empty(&self) -> bool {
-        self.iter().next().is_none()
-    }
-
-    fn wire_totals(&self) -> (u64, u64) {
-        let now = self.now;
-        let mut msgs = 0;
-        let mut bytes = 0;
-        for (s, &k) in self.graph.neighbors(self.me).iter().enumerate() {
-            let q = &self.senders[k as usize].queues[self.rev_slot[self.first_edge + s] as usize];
-            for m in q.iter().take_while(|m| m.deliver_round <= now) {
-                msgs += 1;
-                bytes += u64::from(m.bytes);
-            }
-        }
-        (msgs, bytes)
+    pub fn alive(&self, position: usize) -> bool {
+        self.faults.alive(position, self.t_s)
     }
 }
 
-/// Where an agent writes. It can only address its own neighbours: [`Outbox::send`] to anyone
-/// else is refused with [`RouteError::NotANeighbour`], and the run stops with that error.
-pub struct Outbox<'a, M> {
-    me: RobotId,
-    neighbors: &'a [RobotId],
-    mailbox: &'a mut Mailbox<M>,
+/// What one unit of robots (positions `start..start + unit`) owns during a round.
+pub struct UnitPort<'r, M> {
+    start: usize,
+    out: &'r mut [Out<M>],
+    pool: &'r mut Pool<M>,
+    counters: &'r mut [NetCounters],
+    /// Empty when the channel loses nothing.
+    rngs: &'r mut [ChaCha8Rng],
+    /// Per out-edge sequence numbers of the unit's senders (wire round-trip mode only).
+    seq: &'r mut [u64],
+    seq_base: usize,
+    status: &'r mut UnitStatus,
 }
 
-impl<M: Clone> Outbox<'_, M> {
-    #[must_use]
-    pub fn me(&self) -> RobotId {
-        self.me
-    }
-
-    /// This robot's neighbour ids, sorted.
-    #[must_use]
-    pub fn neighbors(&self) -> &[RobotId] {
-        self.neighbors
-    }
-
-    /// Sends `msg` to neighbour `to`.
-    pub fn send(&mut self, to: RobotId, msg: M) -> Result<(), RouteError> {
-        match self.neighbors.binary_search(&to) {
-            Ok(slot) => {
-                self.mailbox.pending.push((slot as u32, msg));
-                Ok(())
+impl<M: Message> UnitPort<'_, M> {
+    /// The fused round of the robot at `position`: stage and commit if it is alive, retire in
+    /// any case. `f` is called (for a live robot) with its inbox and outbox.
+    #[inline]
+    pub fn robot(
+        &mut self,
+        rv: &RoundView<'_, M>,
+        position: usize,
+        f: impl FnOnce(&Inbox<'_, M>, &mut Outbox<'_, M>),
+    ) {
+        if rv.alive(position) {
+            if self.stage(rv, position, f) {
+                self.commit(rv, position);
+            } else {
+                self.skip(position);
             }
-            Err(_) => {
-                let err = RouteError::NotANeighbour { from: self.me, to };
-                self.mailbox.error.get_or_insert(err.clone());
-                Err(err)
+        } else {
+            self.skip(position);
+        }
+        self.retire(rv, position);
+    }
+
+    /// Resets the record of a robot that sends nothing this round.
+    #[inline]
+    fn skip(&mut self, p: usize) {
+        let out = &mut self.out[p - self.start];
+        out.mode = Mode::Empty;
+        out.len = 0;
+    }
+
+    /// Counts what came due for the live robot at `p`, then lets `f` read and write. Returns
+    /// false (and records the error) if it addressed a non-neighbour.
+    #[inline]
+    fn stage(
+        &mut self,
+        rv: &RoundView<'_, M>,
+        p: usize,
+        f: impl FnOnce(&Inbox<'_, M>, &mut Outbox<'_, M>),
+    ) -> bool {
+        let local = p - self.start;
+        let inbox = Inbox {
+            nb_id: rv.topo.neighbor_ids(p),
+            nb_pos: rv.topo.neighbor_positions(p),
+            rev: rv.topo.reverse_slots(p),
+            due: rv.due,
+        };
+        let (msgs, bytes) = inbox.wire_totals();
+        let c = &mut self.counters[local];
+        c.msgs_received += msgs;
+        c.bytes_received += bytes;
+        let out = &mut self.out[local];
+        out.mode = Mode::Empty;
+        out.len = 0;
+        let me = rv.topo.layout.id_of(p);
+        let mut error = None;
+        let mut outbox = Outbox {
+            me,
+            neighbors: rv.topo.neighbor_ids(p),
+            out,
+            pool: self.pool,
+            expand: rv.roundtrip,
+            error: &mut error,
+        };
+        f(&inbox, &mut outbox);
+        match error {
+            None => true,
+            Some(e) => {
+                if self.status.route.as_ref().is_none_or(|(id, _)| me < *id) {
+                    self.status.route = Some((me, e));
+                }
+                false
             }
         }
     }
 
-    /// Sends a copy of `msg` to every neighbour.
-    pub fn broadcast(&mut self, msg: &M) {
-        for slot in 0..self.neighbors.len() {
-            self.mailbox.pending.push((slot as u32, msg.clone()));
+    /// Decides the fate of every message the robot at `p` staged this round.
+    fn commit(&mut self, rv: &RoundView<'_, M>, p: usize) {
+        let local = p - self.start;
+        let f = rv.faults;
+        let topo = rv.topo;
+        let out = &mut self.out[local];
+        let c = &mut self.counters[local];
+        match out.mode {
+            Mode::Empty => {}
+            Mode::Broadcast => {
+                let d = topo.degree(p);
+                let msg = out.msg.as_ref().expect("a broadcast record holds its message");
+                let bytes = envelope_len(encoded_len(msg)) as u64;
+                out.bytes = bytes as u32;
+                c.msgs_sent += d as u64;
+                c.bytes_sent += d as u64 * bytes;
+                let words = d.div_ceil(64).saturating_sub(1);
+                if words > 0 {
+                    out.start = self.pool.wide.len() as u32;
+                    self.pool.wide.resize(self.pool.wide.len() + words, 0);
+                }
+                if f.clean(p) {
+                    out.ok = low_bits(d.min(64));
+                    for w in 0..words {
+                        self.pool.wide[out.start as usize + w] = low_bits((d - 64 * (w + 1)).min(64));
+                    }
+                    return;
+                }
+                out.ok = 0;
+                let nb = topo.neighbor_positions(p);
+                let mut dropped = 0u64;
+                for (s, &to) in nb.iter().enumerate() {
+                    // Draw for every message, so the stream does not depend on other faults.
+                    let lost = f.drop_prob > 0.0 && self.rngs[local].random_bool(f.drop_prob);
+                    let down = f.link_down(p, s as u32, rv.t_s);
+                    let over = f.byte_budget.is_some_and(|b| bytes > b);
+                    if lost || down || over || !f.alive(to as usize, rv.t_s) {
+                        dropped += 1;
+                    } else if s < 64 {
+                        out.ok |= 1 << s;
+                    } else {
+                        self.pool.wide[out.start as usize + s / 64 - 1] |= 1 << (s % 64);
+                    }
+                }
+                c.msgs_dropped += dropped;
+                c.bytes_dropped += dropped * bytes;
+            }
+            Mode::List => {
+                let range = out.start as usize..(out.start + out.len) as usize;
+                let entries = &mut self.pool.entries[range];
+                let me = topo.layout.id_of(p);
+                let nb_id = topo.neighbor_ids(p);
+                // In send order: size, round trip, the loss draw.
+                for e in entries.iter_mut() {
+                    let mut bytes = envelope_len(encoded_len(&e.msg)) as u64;
+                    if rv.roundtrip {
+                        let k = topo.edges_of(p).start - self.seq_base + e.slot as usize;
+                        let seq = self.seq[k];
+                        self.seq[k] += 1;
+                        match wire::encode(me, nb_id[e.slot as usize], rv.now, seq, &e.msg)
+                            .and_then(|b| wire::decode::<M>(&b).map(|(_, m)| (b.len(), m)))
+                        {
+                            Ok((len, back)) => {
+                                debug_assert_eq!(len as u64, bytes, "computed and encoded sizes agree");
+                                bytes = len as u64;
+                                e.msg = back;
+                            }
+                            Err(err) => {
+                                c.msgs_sent += 1;
+                                c.bytes_sent += bytes;
+                                c.msgs_dropped += 1;
+                                c.bytes_dropped += bytes;
+                                e.bytes = bytes as u32;
+                                e.ok = false;
+                                e.failed = true;
+                                self.status.wire.get_or_insert(err);
+                                continue;
+                            }
+                        }
+                    }
+                    c.msgs_sent += 1;
+                    c.bytes_sent += bytes;
+                    e.bytes = bytes as u32;
+                    e.failed = false;
+                    e.ok = !(f.drop_prob > 0.0 && self.rngs[local].random_bool(f.drop_prob));
+                }
+                // By slot, FIFO within a slot (stable), so a receiver finds its own.
+                if !entries.is_sorted_by_key(|e| e.slot) {
+                    entries.sort_by_key(|e| e.slot);
+                }
+                let nb = topo.neighbor_positions(p);
+                let (mut slot, mut used) = (u32::MAX, 0u64);
+                for e in entries.iter_mut().filter(|e| !e.failed) {
+                    if e.slot != slot {
+                        slot = e.slot;
+                        used = 0;
+                    }
+                    used += u64::from(e.bytes);
+                    let over = f.byte_budget.is_some_and(|b| used > b);
+                    let down = f.link_down(p, e.slot, rv.t_s);
+                    let dead = !f.alive(nb[e.slot as usize] as usize, rv.t_s);
+                    if !e.ok || over || down || dead {
+                        e.ok = false;
+                        c.msgs_dropped += 1;
+                        c.bytes_dropped += u64::from(e.bytes);
+                    }
+                }
+            }
         }
     }
+
+    /// Counts the messages of the robot at `p` that came due this round: delivered, or dropped
+    /// if the receiver crashed while they were in flight.
+    #[inline]
+    fn retire(&mut self, rv: &RoundView<'_, M>, p: usize) {
+        let c = &mut self.counters[p - self.start];
+        let f = rv.faults;
+        for j in 0..rv.due.count {
+            let a = rv.due.get(j);
+            let out = &a.out[p];
+            match out.mode {
+                Mode::Empty => {}
+                Mode::Broadcast if !f.any_crash() => {
+                    let k = a.delivered_count(p, rv.topo.degree(p)) as u64;
+                    c.msgs_delivered += k;
+                    c.bytes_delivered += k * u64::from(out.bytes);
+                }
+                Mode::Broadcast => {
+                    for (s, &to) in rv.topo.neighbor_positions(p).iter().enumerate() {
+                        if a.broadcast_ok(p, out, s as u32) {
+                            count_due(c, f.alive(to as usize, rv.t_s), out.bytes);
+                        }
+                    }
+                }
+                Mode::List => {
+                    let nb = rv.topo.neighbor_positions(p);
+                    for e in a.entries(p, out).iter().filter(|e| e.ok) {
+                        let alive = f.alive(nb[e.slot as usize] as usize, rv.t_s);
+                        count_due(c, alive, e.bytes);
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn count_due(c: &mut NetCounters, receiver_alive: bool, bytes: u32) {
+    if receiver_alive {
+        c.msgs_delivered += 1;
+        c.bytes_delivered += u64::from(bytes);
+    } else {
+        c.msgs_dropped += 1;
+        c.bytes_dropped += u64::from(bytes);
+    }
+}
+
+/// The lowest `k` bits set.
+fn low_bits(k: usize) -> u64 {
+    if k >= 64 { u64::MAX } else { (1u64 << k) - 1 }
 }
 
 /// The message layer of one run.
 pub struct Router<M> {
     graph: CommGraph,
-    /// For CSR edge index e = (i → j), the slot of i in j's neighbour list.
-    rev_slot: Vec<u32>,
-    senders: Vec<Sender<M>>,
-    mailboxes: Vec<Mailbox<M>>,
-    crash_time_s: Vec<f64>,
-    latency_rounds: u64,
-    drop_prob: f64,
-    byte_budget: Option<u64>,
+    topo: Topology,
+    faults: Faults,
+    /// `latency + 1` arenas; round number c (the c-th round played) writes `ring[c % len]`.
+    ring: Vec<Arena<M>>,
+    /// Rounds played so far.
+    calls: u64,
+    /// Rounds below this one have come due and been counted.
+    retired: u64,
+    last_now: Option<u64>,
+    round: Option<RoundState>,
+    /// By position.
+    counters: Vec<NetCounters>,
+    rngs: Vec<ChaCha8Rng>,
+    /// By out-edge, in wire round-trip mode only.
+    seq: Vec<u64>,
+    status: Vec<UnitStatus>,
     parallel: bool,
     wire_roundtrip: bool,
 }
 
 impl<M: Message> Router<M> {
-    /// A serial router over `graph` with `model`, drawing from `seed`. Refuses a model whose
-    /// drop probability is not in [0, 1] or whose latency is 0.
+    /// A serial router over `graph` with `model`, drawing from `seed`, robots stored at the
+    /// positions of their ids. Refuses a model whose drop probability is not in [0, 1] or whose
+    /// latency is 0.
     pub fn new(graph: CommGraph, model: &ChannelModel, seed: u64) -> Result<Self, RouteError> {
-        if !(0.0..=1.0).contains(&model.drop_prob) {
-            return Err(RouteError::InvalidChannel(format!(
-                "drop_prob = {} is not in [0, 1]",
-                model.drop_prob
-            )));
-        }
-        if model.latency_rounds == 0 {
-            return Err(RouteError::InvalidChannel(
-                "latency_rounds must be ≥ 1".into(),
-            ));
-        }
-        let n = graph.n();
-        let mut rev_slot = Vec::with_capacity(graph.edge_count() * 2);
-        for i in 0..n {
-            for &j in graph.neighbors(i) {
-                rev_slot.push(graph.slot_of(j, i).expect("graph adjacency is symmetric") as u32);
-            }
-        }
-        let senders = (0..n)
-            .map(|i| {
-                let deg = graph.degree(i);
-                let mut down = Vec::new();
-                for f in &model.link_failures {
-                    let other = if f.a == i {
-                        Some(f.b)
-                    } else if f.b == i {
-                        Some(f.a)
-                    } else {
-                        None
-                    };
-                    if let Some(slot) = other.and_then(|o| graph.slot_of(i, o)) {
-                        down.push((slot, f.t0_s, f.t1_s));
-                    }
-                }
-                Sender {
-                    queues: (0..deg).map(|_| VecDeque::new()).collect(),
-                    seq: vec![0; deg],
-                    rng: rng_for(seed, Stream::ChannelDrops, u64::from(i)),
-                    counters: NetCounters::default(),
-                    down,
-                    wire_error: None,
-                    budget_used: if model.byte_budget_per_round.is_some() {
-                        vec![0; deg]
-                    } else {
-                        Vec::new()
-                    },
-                }
-            })
+        Self::with_layout(graph, Layout::identity(), model, seed)
+    }
+
+    /// The same, with robots stored in `layout`'s order (results do not depend on it).
+    pub fn with_layout(
+        graph: CommGraph,
+        layout: Layout,
+        model: &ChannelModel,
+        seed: u64,
+    ) -> Result<Self, RouteError> {
+        let topo = Topology::new(&graph, layout);
+        let faults = Faults::new(model, &topo)?;
+        let n = topo.n();
+        let ring = (0..=faults.latency_rounds)
+            .map(|_| Arena::new(n, topo.unit_shift()))
             .collect();
-        let mailboxes = (0..n)
-            .map(|_| Mailbox {
-                pending: Vec::new(),
-                error: None,
-                msgs_received: 0,
-                bytes_received: 0,
-            })
-            .collect();
-        let crash_time_s = (0..n)
-            .map(|i| model.crash_time(i).unwrap_or(f64::INFINITY))
-            .collect();
+        let rngs = if faults.drop_prob > 0.0 {
+            (0..n)
+                .map(|p| rng_for(seed, Stream::ChannelDrops, u64::from(topo.layout.id_of(p))))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let status = (0..topo.units()).map(|_| UnitStatus::default()).collect();
         Ok(Self {
             graph,
-            rev_slot,
-            senders,
-            mailboxes,
-            crash_time_s,
-            latency_rounds: u64::from(model.latency_rounds),
-            drop_prob: model.drop_prob,
-            byte_budget: model.byte_budget_per_round,
+            topo,
+            faults,
+            ring,
+            calls: 0,
+            retired: 0,
+            last_now: None,
+            round: None,
+            counters: vec![NetCounters::default(); n],
+            rngs,
+            seq: Vec::new(),
+            status,
             parallel: false,
             wire_roundtrip: false,
         })
     }
 
-    /// Steps both phases with rayon. Results are bit-identical either way.
+    /// Steps robots unit by unit with rayon ([`Router::exchange`], [`Router::deliver_and_send`]).
+    /// Results are bit-identical either way.
     #[must_use]
     pub fn parallel(mut self, on: bool) -> Self {
         self.parallel = on;
         self
     }
 
-    /// Encodes every message into its wire envelope and decodes it back before queueing it, so
-    /// what arrives is exactly what the bytes carried, and the counted size is the real one.
-    /// Slower; for tests and for checking a new message type.
+    /// Encodes every message into its wire envelope and decodes it back before it enters an
+    /// inbox, so what arrives is exactly what the bytes carried, and the counted size is the
+    /// real one. Slower; for tests and for checking a new message type. Set it before the first
+    /// round.
     #[must_use]
     pub fn wire_roundtrip(mut self, on: bool) -> Self {
+        debug_assert_eq!(self.calls, 0, "wire_roundtrip is set before the first round");
         self.wire_roundtrip = on;
+        self.seq = if on {
+            vec![0; self.graph.edge_count() * 2]
+        } else {
+            Vec::new()
+        };
         self
     }
 
@@ -264,18 +425,198 @@ impl<M: Message> Router<M> {
         &self.graph
     }
 
-    /// Whether robot `i` is still running at time `t_s`.
     #[must_use]
-    pub fn alive(&self, i: RobotId, t_s: f64) -> bool {
-        t_s < self.crash_time_s[i as usize]
+    pub fn topology(&self) -> &Topology {
+        &self.topo
     }
 
-    /// Phase one of round `now` at time `t_s`: calls `f(i, inbox, outbox)` for every robot
-    /// still running, each with its own element of `agents`. A crashed robot neither reads nor
-    /// writes (nor counts anything as received).
+    /// Whether robot `id` is still running at time `t_s`.
+    #[must_use]
+    pub fn alive(&self, id: RobotId, t_s: f64) -> bool {
+        self.faults.alive(self.topo.layout.pos_of(id), t_s)
+    }
+
+    /// Whether any robot ever crashes in this run.
+    #[must_use]
+    pub fn any_crash(&self) -> bool {
+        self.faults.any_crash()
+    }
+
+    /// Starts round `now`: finds the arenas that come due in it and clears its own.
+    fn begin(&mut self, now: u64, t_s: f64, staged: bool) -> Result<(), RouteError> {
+        if let Some(last) = self.last_now {
+            if now <= last {
+                return Err(RouteError::RoundOrder { now, last });
+            }
+        }
+        let latency = self.faults.latency_rounds;
+        let len = self.ring.len() as u64;
+        let mut due_count = 0;
+        while self.retired + (due_count as u64) < self.calls
+            && self.ring[((self.retired + due_count as u64) % len) as usize].round + latency <= now
+        {
+            due_count += 1;
+        }
+        let idx = (self.calls % len) as usize;
+        let a = &mut self.ring[idx];
+        a.round = now;
+        for p in &mut a.pools {
+            p.clear();
+        }
+        self.round = Some(RoundState {
+            now,
+            t_s,
+            due_first: self.retired,
+            due_count,
+            staged,
+        });
+        self.last_now = Some(now);
+        Ok(())
+    }
+
+    /// Ends the round: what came due is counted, this round's arena is in flight.
+    fn end(&mut self) {
+        if let Some(r) = self.round.take() {
+            self.retired = r.due_first + r.due_count as u64;
+            self.calls += 1;
+            debug_assert!(self.calls - self.retired <= self.faults.latency_rounds);
+        }
+    }
+
+    /// Runs `body` on every unit of robots, each with its own `items` element, serially or
+    /// with rayon. The round must have begun.
+    fn units<U: Send>(
+        &mut self,
+        parallel: bool,
+        items: Vec<U>,
+        body: impl Fn(&RoundView<'_, M>, &mut UnitPort<'_, M>, U) + Sync,
+    ) {
+        assert_eq!(items.len(), self.status.len(), "one item per unit");
+        let r = self.round.expect("a round has begun");
+        let len = self.ring.len();
+        let idx = (self.calls % len as u64) as usize;
+        let mut staging = std::mem::take(&mut self.ring[idx]);
+        {
+            let rv = RoundView {
+                topo: &self.topo,
+                faults: &self.faults,
+                due: Due {
+                    ring: &self.ring,
+                    first: (r.due_first % len as u64) as usize,
+                    count: r.due_count,
+                },
+                now: r.now,
+                t_s: r.t_s,
+                roundtrip: self.wire_roundtrip,
+            };
+            let n = self.topo.n();
+            let unit = self.topo.unit();
+            let mut rngs = self.rngs.chunks_mut(unit);
+            let mut seq_rest: &mut [u64] = &mut self.seq;
+            let mut seq_base = 0;
+            let mut ports = Vec::with_capacity(self.status.len());
+            for (u, ((out, pool), (counters, status))) in staging
+                .out
+                .chunks_mut(unit)
+                .zip(staging.pools.iter_mut())
+                .zip(self.counters.chunks_mut(unit).zip(self.status.iter_mut()))
+                .enumerate()
+            {
+                let start = u * unit;
+                let seq = if self.wire_roundtrip {
+                    let end = self.topo.edges_of((start + unit).min(n) - 1).end;
+                    let (mine, rest) = std::mem::take(&mut seq_rest).split_at_mut(end - seq_base);
+                    seq_rest = rest;
+                    let base = seq_base;
+                    seq_base = end;
+                    (mine, base)
+                } else {
+                    (<&mut [u64]>::default(), 0)
+                };
+                ports.push(UnitPort {
+                    start,
+                    out,
+                    pool,
+                    counters,
+                    rngs: rngs.next().unwrap_or_default(),
+                    seq: seq.0,
+                    seq_base: seq.1,
+                    status,
+                });
+            }
+            if parallel && ports.len() > 1 {
+                ports
+                    .into_par_iter()
+                    .zip(items)
+                    .for_each(|(mut port, item)| body(&rv, &mut port, item));
+            } else {
+                for (mut port, item) in ports.into_iter().zip(items) {
+                    body(&rv, &mut port, item);
+                }
+            }
+        }
+        self.ring[idx] = staging;
+    }
+
+    /// The lowest robot id's error of this round, taken (reported once).
+    fn take_route_error(&mut self) -> Option<RouteError> {
+        self.status
+            .iter_mut()
+            .filter_map(|s| s.route.take())
+            .min_by_key(|(id, _)| *id)
+            .map(|(_, e)| e)
+    }
+
+    fn take_wire_error(&mut self) -> Option<WireError> {
+        self.status.iter_mut().find_map(|s| s.wire.take()).inspect(|_| {
+            for s in &mut self.status {
+                s.wire = None;
+            }
+        })
+    }
+
+    /// One whole round at once, robot by robot: the loop's path. `items` has one element per
+    /// unit ([`Router::unit_size`] robots by position); `body` gets the unit's port and its item and calls
+    /// [`UnitPort::robot`] for each robot of the unit, in position order, doing whatever else
+    /// the loop does for that robot (sensing, acting) around it. Fails with the error of the
+    /// lowest robot id that addressed a non-neighbour (its messages of this round are not
+    /// sent; the caller stops), or with the first message that failed its wire round trip.
+    pub fn round<U: Send>(
+        &mut self,
+        now: u64,
+        t_s: f64,
+        parallel: bool,
+        items: Vec<U>,
+        body: impl Fn(&RoundView<'_, M>, &mut UnitPort<'_, M>, U) + Sync,
+    ) -> Result<(), crate::error::CoreError> {
+        self.begin(now, t_s, false)?;
+        self.units(parallel, items, body);
+        self.end();
+        if let Some(e) = self.take_route_error() {
+            return Err(e.into());
+        }
+        self.take_wire_error().map_or(Ok(()), |e| Err(e.into()))
+    }
+
+    /// Units of this router's team (the length `items` must have in [`Router::round`]).
+    #[must_use]
+    pub fn unit_count(&self) -> usize {
+        self.status.len()
+    }
+
+    /// Robots per unit.
+    #[must_use]
+    pub fn unit_size(&self) -> usize {
+        self.topo.unit()
+    }
+
+    /// Phase one of round `now` at time `t_s`: calls `f(id, agent, inbox, outbox)` for every
+    /// robot still running, each with its own element of `agents` (indexed by position; by id
+    /// for a router built with [`Router::new`]). A crashed robot neither reads nor writes (nor
+    /// counts anything as received).
     ///
     /// If any agent addressed a non-neighbour, the whole round is void: nothing written in it
-    /// is sent, and the error is returned (once).
+    /// is sent, and the error of the lowest such robot is returned (once).
     pub fn exchange<A, F>(
         &mut self,
         now: u64,
@@ -287,181 +628,115 @@ impl<M: Message> Router<M> {
         A: Send,
         F: Fn(RobotId, &mut A, &Inbox<'_, M>, &mut Outbox<'_, M>) + Sync,
     {
-        let graph = &self.graph;
-        let senders = &self.senders[..];
-        let rev_slot = &self.rev_slot[..];
-        let crash = &self.crash_time_s[..];
-        let body = |(i, (agent, mailbox)): (usize, (&mut A, &mut Mailbox<M>))| {
-            if t_s >= crash[i] {
-                return;
-            }
-            let me = i as RobotId;
-            let inbox = Inbox {
-                me,
-                graph,
-                senders,
-                rev_slot,
-                first_edge: graph.edge_base(me),
-                now,
-            };
-            let (msgs, bytes) = inbox.wire_totals();
-            mailbox.msgs_received += msgs;
-            mailbox.bytes_received += bytes;
-            let mut out = Outbox {
-                me,
-                neighbors: graph.neighbors(me),
-                mailbox,
-            };
-            f(me, agent, &inbox, &mut out);
-        };
-        if self.parallel {
-            agents
-                .par_iter_mut()
-                .zip(self.mailboxes.par_iter_mut())
-                .enumerate()
-                .for_each(body);
-        } else {
-            agents
-                .iter_mut()
-                .zip(self.mailboxes.iter_mut())
-                .enumerate()
-                .for_each(body);
+        assert_eq!(agents.len(), self.topo.n(), "one agent per robot");
+        if self.round.is_some_and(|r| r.staged) {
+            // Staged twice without delivering: the earlier round is void.
+            self.void_staged();
+            self.end();
         }
-        match self.mailboxes.iter_mut().find_map(|m| m.error.take()) {
-            Some(e) => {
-                for m in &mut self.mailboxes {
-                    m.pending.clear();
-                    m.error = None;
+        self.begin(now, t_s, true)?;
+        let items: Vec<&mut [A]> = agents.chunks_mut(self.topo.unit()).collect();
+        self.units(self.parallel, items, |rv, port, agents| {
+            for (local, agent) in agents.iter_mut().enumerate() {
+                let p = port.start + local;
+                if rv.alive(p) {
+                    let id = rv.topo.layout.id_of(p);
+                    port.stage(rv, p, |inbox, out| f(id, agent, inbox, out));
+                } else {
+                    port.skip(p);
                 }
+            }
+        });
+        match self.take_route_error() {
+            Some(e) => {
+                self.void_staged();
                 Err(e)
             }
             None => Ok(()),
         }
     }
 
-    /// Phase two of round `now` at time `t_s`: retire what was delivered, enqueue what was sent.
-    /// Fails only in wire round-trip mode, if a message does not survive its encoding.
+    /// Forgets everything staged in the current round.
+    fn void_staged(&mut self) {
+        let idx = (self.calls % self.ring.len() as u64) as usize;
+        let a = &mut self.ring[idx];
+        for out in &mut a.out {
+            out.mode = Mode::Empty;
+            out.len = 0;
+        }
+        for p in &mut a.pools {
+            p.clear();
+        }
+    }
+
+    /// Phase two of round `now` at time `t_s`: what was staged is sent (or dropped), what came
+    /// due is counted. Fails only in wire round-trip mode, if a message does not survive its
+    /// encoding (that message is counted sent and dropped; the others go).
     pub fn deliver_and_send(&mut self, now: u64, t_s: f64) -> Result<(), WireError> {
-        let roundtrip = self.wire_roundtrip;
-        let latency = self.latency_rounds;
-        let drop_prob = self.drop_prob;
-        let budget = self.byte_budget;
-        let graph = &self.graph;
-        let crash = &self.crash_time_s[..];
-        let body = |(i, (sender, mailbox)): (usize, (&mut Sender<M>, &mut Mailbox<M>))| {
-            let neighbors = graph.neighbors(i as RobotId);
-            for (slot, q) in sender.queues.iter_mut().enumerate() {
-                let receiver_alive = t_s < crash[neighbors[slot] as usize];
-                while q.front().is_some_and(|m| m.deliver_round <= now) {
-                    let m = q.pop_front().expect("front exists");
-                    if receiver_alive {
-                        sender.counters.msgs_delivered += 1;
-                        sender.counters.bytes_delivered += u64::from(m.bytes);
-                    } else {
-                        sender.counters.msgs_dropped += 1;
-                        sender.counters.bytes_dropped += u64::from(m.bytes);
-                    }
-                }
+        let staged = self.round.is_some_and(|r| r.staged && r.now == now);
+        if !staged {
+            if self.round.is_some() {
+                self.void_staged();
+                self.end();
             }
-            sender.budget_used.fill(0);
-            for (slot, mut msg) in mailbox.pending.drain(..) {
-                let slot = slot as usize;
-                let to = neighbors[slot];
-                let seq = sender.seq[slot];
-                sender.seq[slot] += 1;
-                let mut bytes = envelope_len(encoded_len(&msg)) as u64;
-                if roundtrip {
-                    match wire::encode(i as RobotId, to, now, seq, &msg)
-                        .and_then(|b| wire::decode::<M>(&b).map(|(_, m)| (b.len(), m)))
-                    {
-                        Ok((len, back)) => {
-                            debug_assert_eq!(len as u64, bytes, "computed and encoded sizes agree");
-                            bytes = len as u64;
-                            msg = back;
-                        }
-                        Err(e) => {
-                            sender.counters.msgs_sent += 1;
-                            sender.counters.bytes_sent += bytes;
-                            sender.counters.msgs_dropped += 1;
-                            sender.counters.bytes_dropped += bytes;
-                            sender.wire_error.get_or_insert(e);
-                            continue;
-                        }
-                    }
-                }
-                sender.counters.msgs_sent += 1;
-                sender.counters.bytes_sent += bytes;
-                // Draw for every message, so the stream does not depend on other faults.
-                let lost = sender.rng.random_bool(drop_prob);
-                let link_down = sender
-                    .down
-                    .iter()
-                    .any(|&(s, t0, t1)| s == slot && t0 <= t_s && t_s <= t1);
-                let over_budget = budget.is_some_and(|b| {
-                    sender.budget_used[slot] += bytes;
-                    sender.budget_used[slot] > b
-                });
-                if lost || link_down || over_budget || t_s >= crash[to as usize] {
-                    sender.counters.msgs_dropped += 1;
-                    sender.counters.bytes_dropped += bytes;
-                } else {
-                    sender.queues[slot].push_back(InFlight {
-                        deliver_round: now + latency,
-                        bytes: bytes as u32,
-                        msg,
-                    });
-                }
+            if self.begin(now, t_s, false).is_err() {
+                // A round out of order: nothing to send, nothing comes due.
+                return Ok(());
             }
-        };
-        if self.parallel {
-            self.senders
-                .par_iter_mut()
-                .zip(self.mailboxes.par_iter_mut())
-                .enumerate()
-                .for_each(body);
-        } else {
-            self.senders
-                .iter_mut()
-                .zip(self.mailboxes.iter_mut())
-                .enumerate()
-                .for_each(body);
+            self.void_staged();
         }
-        // Take every sender's error, so none is reported again in a later round.
-        let mut first = None;
-        for s in &mut self.senders {
-            if let Some(e) = s.wire_error.take() {
-                first.get_or_insert(e);
+        let items = vec![(); self.status.len()];
+        let (n, unit) = (self.topo.n(), self.topo.unit());
+        self.units(self.parallel, items, |rv, port, ()| {
+            for p in port.start..(port.start + unit).min(n) {
+                if port.out[p - port.start].mode != Mode::Empty {
+                    port.commit(rv, p);
+                }
+                port.retire(rv, p);
             }
-        }
-        first.map_or(Ok(()), Err)
+        });
+        self.end();
+        self.take_wire_error().map_or(Ok(()), Err)
     }
 
-    /// Counters of robot `i` so far.
+    /// Counters of robot `id` so far.
     #[must_use]
-    pub fn counters(&self, i: RobotId) -> NetCounters {
-        let mut c = self.senders[i as usize].counters;
-        let mb = &self.mailboxes[i as usize];
-        c.msgs_received = mb.msgs_received;
-        c.bytes_received = mb.bytes_received;
-        c
+    pub fn counters(&self, id: RobotId) -> NetCounters {
+        self.counters[self.topo.layout.pos_of(id)]
     }
 
-    /// Messages robot `i` has sent that are still in flight.
+    /// Counters by position.
     #[must_use]
-    pub fn in_flight_from(&self, i: RobotId) -> usize {
-        self.senders[i as usize]
-            .queues
-            .iter()
-            .map(VecDeque::len)
+    pub fn counters_by_position(&self) -> &[NetCounters] {
+        &self.counters
+    }
+
+    /// Messages robot `id` has sent that are still in flight.
+    #[must_use]
+    pub fn in_flight_from(&self, id: RobotId) -> usize {
+        let p = self.topo.layout.pos_of(id);
+        let len = self.ring.len() as u64;
+        (self.retired..self.calls)
+            .map(|c| self.ring[(c % len) as usize].delivered_count(p, self.topo.degree(p)))
             .sum()
     }
 
-    /// Messages currently in flight (sent, not yet delivered or retired).
+    /// Messages currently in flight (sent, not yet come due).
     #[must_use]
     pub fn in_flight(&self) -> usize {
-        self.senders
-            .iter()
-            .map(|s| s.queues.iter().map(VecDeque::len).sum::<usize>())
+        (0..self.topo.n() as RobotId)
+            .map(|id| self.in_flight_from(id))
             .sum()
+    }
+
+    /// Bytes the router holds for its whole team: topology, arenas, counters, streams.
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        self.topo.heap_bytes()
+            + self.faults.heap_bytes()
+            + self.ring.iter().map(Arena::heap_bytes).sum::<usize>()
+            + self.counters.capacity() * std::mem::size_of::<NetCounters>()
+            + self.rngs.capacity() * std::mem::size_of::<ChaCha8Rng>()
+            + self.seq.capacity() * 8
     }
 }
