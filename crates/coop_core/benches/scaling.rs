@@ -1,75 +1,36 @@
-//! Cost per robot-step as the team grows.
+//! Cost per robot-step as the team grows, on workloads that do their real work at every n.
 //!
-//! Every benchmark runs [`run_plan`] on a [`Plan`] built once per configuration, outside the
-//! timed loop (criterion's warm-up runs are not timed either): n robots evenly on the rim of a
-//! disc payload (unique attachment points), ring graph, seeded, nothing recorded but the first
-//! and last sample. Throughput is robot-steps: `Throughput::Elements(n * steps)`. The number of
-//! steps shrinks as n grows so that one iteration takes roughly the same time at every n.
+//! The workloads are [`coop_core::workloads`] (the same scenarios `python -m coop bench` runs
+//! through the binding): n robots on the rim of a disc, nothing recorded between the ends, and
+//! for franchi a graph whose neighbours are far enough apart to see the load turn.
 //!
-//! An iteration is a whole run: besides the steps it builds the rapier world, the router and
-//! the agents. The `setup` group measures that fixed part alone (a one-step run), so the
-//! per-step cost can be told apart from it.
-//!
-//! Groups:
-//! * `scaling/{consensus,transport_pi,franchi}/physics_{on,off}`: serial (`threads = 1`),
-//!   n ∈ {10 … 10⁵}; franchi in its spin phase (the kinematic estimation), from a spinning start;
-//! * `threads/{consensus,transport_pi}`: `threads` 1 vs 2 with `parallel_min_robots = 0`,
-//!   physics on, n ∈ {10⁴, 10⁵};
-//! * `setup/{consensus,transport_pi}`: a one-step run, serial, physics on (throughput there is
-//!   robots set up per second).
-//!
+//! * `step/{workload}/physics_{on,off}` — ids `threads_{1,2}/n`: a [`Session`] is built and
+//!   played [`warmup_steps`] outside the timing, [`check`]ed (the bench panics if the
+//!   estimators are not running), then timed over whole steps (`Session::advance`), and checked
+//!   again. Throughput is robot-steps (`Throughput::Elements(n · steps)`). The same session is
+//!   timed serially and on two threads (results do not depend on it). n ∈ {10 … 10⁶}; the later
+//!   franchi phases (`franchi_observe`, `franchi_track`) need the dynamics and a graph of small
+//!   diameter, so they run with physics on at n ≤ 1000.
+//! * `setup/{workload}` — ids n: `Plan::build` plus `Session::new` (validation, graph, world,
+//!   router, agents), serial; throughput is robots set up.
 //! * `manipulators/el_observer/physics_{on,off}`: the el_observer reproduction's interaction
 //!   case (`tests/common.rs::manipulators`), n ∈ {2, 4, 8, 16} (physics off also 64, 256), 200
-//!   steps: each robot updates its estimate of every robot, so its work per step grows with n.
+//!   steps per iteration, set-up included: each robot updates its estimate of every robot, so
+//!   its work per step grows with n.
 //!
-//! `COOP_BENCH_SCALE` (a float, default 1) multiplies every step count, for a quick look
-//! (`0.1`) or steadier numbers (`4`).
+//! Environment: `COOP_BENCH_SCALE` (a float, default 1) multiplies the steps per iteration;
+//! `COOP_BENCH_MAX_N` (default 10⁶) skips larger teams.
 
-use coop_core::plant::Shape;
-use coop_core::scenario::{
-    AlgorithmSpec, ExecutionSpec, GraphSpec, InitialSpec, PayloadSpec, Plan, RecordSpec, RobotSpec,
-    ScenarioSpec,
-};
-use coop_core::sim::{Silent, run_plan};
+use coop_core::scenario::{AlgorithmSpec, GraphSpec, Plan, RecordSpec};
+use coop_core::sim::{Session, Silent, run_plan};
+use coop_core::workloads::{Workload, check, scenario, warmup_steps};
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-const SIZES: [u64; 5] = [10, 100, 1_000, 10_000, 100_000];
-const PARALLEL_SIZES: [u64; 2] = [10_000, 100_000];
-const DT_S: f64 = 0.01;
-const RADIUS_M: f64 = 1.0;
-const MIN_STEPS: u64 = 50;
-const MAX_STEPS: u64 = 20_000;
-const MEASUREMENT: Duration = Duration::from_secs(2);
-
-#[derive(Debug, Clone, Copy)]
-enum Algo {
-    Consensus,
-    TransportPi,
-    Franchi,
-}
-
-impl Algo {
-    fn name(self) -> &'static str {
-        match self {
-            Algo::Consensus => "consensus",
-            Algo::TransportPi => "transport_pi",
-            Algo::Franchi => "franchi",
-        }
-    }
-
-    /// Robot-steps per iteration: the per-robot cost differs, so does the budget.
-    fn robot_steps(self) -> f64 {
-        match self {
-            Algo::Consensus => 1.0e6,
-            Algo::TransportPi => 3.0e6,
-            Algo::Franchi => 2.0e5,
-        }
-    }
-}
+const SIZES: [usize; 6] = [10, 100, 1_000, 10_000, 100_000, 1_000_000];
 
 fn scale() -> f64 {
     std::env::var("COOP_BENCH_SCALE")
@@ -79,172 +40,95 @@ fn scale() -> f64 {
         .unwrap_or(1.0)
 }
 
-/// Control steps per iteration at team size `n`: a fixed robot-step budget, clamped to
-/// [`MIN_STEPS`, `MAX_STEPS`]. The floor keeps the per-run setup (building the rapier world,
-/// the router and the agents, about 2 µs per robot) a small part of an iteration at large n.
-fn steps_for(algo: Algo, n: u64) -> u64 {
-    let s = (algo.robot_steps() * scale() / n as f64).round() as u64;
-    s.clamp(
-        ((MIN_STEPS as f64 * scale()).round() as u64).max(1),
-        MAX_STEPS,
-    )
+fn max_n() -> usize {
+    std::env::var("COOP_BENCH_MAX_N")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .unwrap_or(1_000_000)
 }
 
-/// Times one run outside criterion (it also warms the caches) and gives the group enough
-/// measurement time for its 10 samples, so criterion never has to cut a sample short.
-fn fit_measurement_time<M: criterion::measurement::Measurement>(
-    g: &mut criterion::BenchmarkGroup<'_, M>,
-    plan: &Plan,
-) {
-    let t0 = Instant::now();
-    run(plan);
-    let once = t0.elapsed();
-    g.measurement_time(MEASUREMENT.max(once * 12));
-}
-
-fn spec(algo: Algo, n: u64, steps: u64, physics: bool, threads: u32) -> ScenarioSpec {
-    let robots = (0..n)
-        .map(|i| {
-            let a = std::f64::consts::TAU * i as f64 / n as f64;
-            RobotSpec {
-                attach_m: [RADIUS_M * a.cos(), RADIUS_M * a.sin()],
-                mass_kg: 0.05,
-                arm: None,
-            }
-        })
-        .collect();
-    let (algorithm, rounds_per_step) = match algo {
-        // Each robot draws its initial value from its own seeded stream.
-        Algo::Consensus => (AlgorithmSpec::Consensus { values: None }, 1),
-        // transport_pi sends nothing: no communication rounds.
-        Algo::TransportPi => (
-            AlgorithmSpec::TransportPi(coop_core::algorithms::transport_pi::TransportPiGains {
-                k: 0.08,
-                k_i: 0.01,
-                v_des_m_s: [0.1, 0.0],
-            }),
-            0,
-        ),
-        // Its spin phase, from a spinning start: the kinematic estimation (pair trackers,
-        // centroid iteration, push-sum averages) with one round per step.
-        Algo::Franchi => (
-            AlgorithmSpec::Franchi(coop_core::algorithms::franchi::FranchiSpec::default()),
-            1,
-        ),
+/// Steps per timed iteration: about 2·10⁶ robot-steps (2·10⁵ for franchi), at least one step.
+fn steps_for(w: Workload, n: usize) -> u64 {
+    let budget = match w {
+        Workload::Consensus | Workload::TransportPi => 2.0e6,
+        _ => 2.0e5,
     };
-    ScenarioSpec {
-        name: format!("bench-{}-{n}", algo.name()),
-        payload: PayloadSpec {
-            shape: Shape::Disc { radius_m: RADIUS_M },
-            mass_kg: Some(1.0),
-            inertia_kg_m2: None,
-            density_kg_m2: None,
-            com_offset_m: [0.0, 0.0],
-        },
-        robots,
-        graph: GraphSpec::Ring,
-        algorithm,
-        noise: Default::default(),
-        channel: Default::default(),
-        rounds_per_step,
-        initial: InitialSpec {
-            twist: [
-                0.0,
-                0.0,
-                if matches!(algo, Algo::Franchi) {
-                    0.3
-                } else {
-                    0.0
-                },
-            ],
-            ..InitialSpec::default()
-        },
-        friction: Default::default(),
-        obstacles: vec![],
-        grasp: Default::default(),
-        duration_s: steps as f64 * DT_S,
-        dt_s: DT_S,
-        seed: 7,
-        record: RecordSpec {
-            every: u32::MAX,
-            channels: vec![],
-            ..RecordSpec::default()
-        },
-        execution: ExecutionSpec {
-            threads,
-            parallel_min_robots: 0,
-            physics,
-            ..ExecutionSpec::default()
-        },
+    ((budget * scale() / n as f64).round() as u64).clamp(1, 20_000)
+}
+
+fn session(w: Workload, n: usize, physics: bool) -> Session {
+    let plan = Plan::build(scenario(w, n, physics, 1)).expect("workload scenario is valid");
+    let mut s = Session::new(&plan).expect("session builds");
+    s.advance(warmup_steps(w), &mut Silent).expect("warm-up runs");
+    if let Err(e) = check(w, &s) {
+        panic!("{} n = {n}: not working after the warm-up: {e}", w.name());
     }
+    s
 }
 
-fn plan(algo: Algo, n: u64, steps: u64, physics: bool, threads: u32) -> Plan {
-    let plan =
-        Plan::build(spec(algo, n, steps, physics, threads)).expect("bench scenario is valid");
-    assert_eq!(plan.steps, steps);
-    plan
-}
-
-fn run(plan: &Plan) {
-    let out = run_plan(black_box(plan), &mut Silent).expect("bench run succeeds");
-    black_box(out);
-}
-
-fn scaling(c: &mut Criterion) {
-    for algo in [Algo::Consensus, Algo::TransportPi, Algo::Franchi] {
+fn step(c: &mut Criterion) {
+    for w in Workload::ALL {
         for physics in [true, false] {
+            if w.needs_physics() && !physics {
+                continue;
+            }
             let mut g = c.benchmark_group(format!(
-                "scaling/{}/physics_{}",
-                algo.name(),
+                "step/{}/physics_{}",
+                w.name(),
                 if physics { "on" } else { "off" }
             ));
             g.sampling_mode(SamplingMode::Flat);
             for n in SIZES {
-                let steps = steps_for(algo, n);
-                let plan = plan(algo, n, steps, physics, 1);
-                fit_measurement_time(&mut g, &plan);
-                g.throughput(Throughput::Elements(n * steps));
-                g.bench_with_input(BenchmarkId::from_parameter(n), &plan, |b, p| {
-                    b.iter(|| run(p));
-                });
+                if n > w.max_n() || n > max_n() {
+                    continue;
+                }
+                let steps = steps_for(w, n);
+                let mut s = session(w, n, physics);
+                // Size the measurement so that ten samples fit without cutting one short.
+                let t0 = Instant::now();
+                s.advance(steps, &mut Silent).expect("runs");
+                g.measurement_time(Duration::from_secs(2).max(t0.elapsed() * 12));
+                g.throughput(Throughput::Elements(n as u64 * steps));
+                for threads in [1u32, 2] {
+                    s.set_threads(threads).expect("threads");
+                    g.bench_function(BenchmarkId::new(format!("threads_{threads}"), n), |b| {
+                        b.iter_custom(|iters| {
+                            let t0 = Instant::now();
+                            for _ in 0..iters {
+                                s.advance(steps, &mut Silent).expect("runs");
+                            }
+                            t0.elapsed()
+                        });
+                    });
+                }
+                if let Err(e) = check(w, &s) {
+                    panic!("{} n = {n}: stopped working while timed: {e}", w.name());
+                }
             }
             g.finish();
         }
     }
 }
 
-fn threads(c: &mut Criterion) {
-    for algo in [Algo::Consensus, Algo::TransportPi] {
-        let mut g = c.benchmark_group(format!("threads/{}", algo.name()));
-        g.sampling_mode(SamplingMode::Flat);
-        for n in PARALLEL_SIZES {
-            let steps = steps_for(algo, n);
-            g.throughput(Throughput::Elements(n * steps));
-            for threads in [1u32, 2] {
-                let plan = plan(algo, n, steps, true, threads);
-                fit_measurement_time(&mut g, &plan);
-                g.bench_with_input(
-                    BenchmarkId::new(format!("threads_{threads}"), n),
-                    &plan,
-                    |b, p| b.iter(|| run(p)),
-                );
-            }
-        }
-        g.finish();
-    }
-}
-
 fn setup(c: &mut Criterion) {
-    for algo in [Algo::Consensus, Algo::TransportPi] {
-        let mut g = c.benchmark_group(format!("setup/{}", algo.name()));
+    for w in [Workload::Consensus, Workload::TransportPi, Workload::FranchiSpin] {
+        let mut g = c.benchmark_group(format!("setup/{}", w.name()));
         g.sampling_mode(SamplingMode::Flat);
         for n in SIZES {
-            let plan = plan(algo, n, 1, true, 1);
-            fit_measurement_time(&mut g, &plan);
-            g.throughput(Throughput::Elements(n));
-            g.bench_with_input(BenchmarkId::from_parameter(n), &plan, |b, p| {
-                b.iter(|| run(p));
+            if n > max_n() {
+                continue;
+            }
+            let spec = scenario(w, n, true, 1);
+            let t0 = Instant::now();
+            black_box(Session::new(&Plan::build(spec.clone()).unwrap()).unwrap());
+            g.measurement_time(Duration::from_secs(2).max(t0.elapsed() * 12));
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(BenchmarkId::from_parameter(n), &spec, |b, spec| {
+                b.iter_batched(
+                    || spec.clone(),
+                    |spec| black_box(Session::new(&Plan::build(spec).unwrap()).unwrap()),
+                    criterion::BatchSize::PerIteration,
+                );
             });
         }
         g.finish();
@@ -324,10 +208,12 @@ fn manipulators(c: &mut Criterion) {
         };
         for &n in sizes {
             let plan = el_observer_plan(n, steps, physics);
-            fit_measurement_time(&mut g, &plan);
+            let t0 = Instant::now();
+            black_box(run_plan(&plan, &mut Silent).expect("bench run succeeds"));
+            g.measurement_time(Duration::from_secs(2).max(t0.elapsed() * 12));
             g.throughput(Throughput::Elements(n * steps));
             g.bench_with_input(BenchmarkId::from_parameter(n), &plan, |b, p| {
-                b.iter(|| run(p));
+                b.iter(|| black_box(run_plan(black_box(p), &mut Silent).expect("runs")));
             });
         }
         g.finish();
@@ -338,8 +224,8 @@ criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(MEASUREMENT);
-    targets = scaling, threads, setup, manipulators
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2));
+    targets = step, setup, manipulators
 }
 criterion_main!(benches);

@@ -12,6 +12,8 @@ use nalgebra::Vector2;
 /// One robot's own sensor readings at the start of a control step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Local {
+    /// The control step k (t_s = k·dt).
+    pub step: u64,
     pub t_s: f64,
     /// Measured velocity of this robot's attachment point (with sensor noise).
     pub v_contact_in_world: Vector2<f64>,

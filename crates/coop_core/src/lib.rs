@@ -17,6 +17,7 @@ pub mod plant;
 pub mod record;
 pub mod scenario;
 pub mod sim;
+pub mod workloads;
 
 pub use error::{CoreError, ScenarioError};
 pub use scenario::ScenarioSpec;

@@ -328,7 +328,6 @@ fn low_bits(k: usize) -> u64 {
 
 /// The message layer of one run.
 pub struct Router<M> {
-    graph: CommGraph,
     topo: Topology,
     faults: Faults,
     /// `latency + 1` arenas; round number c (the c-th round played) writes `ring[c % len]`.
@@ -354,17 +353,17 @@ impl<M: Message> Router<M> {
     /// positions of their ids. Refuses a model whose drop probability is not in [0, 1] or whose
     /// latency is 0.
     pub fn new(graph: CommGraph, model: &ChannelModel, seed: u64) -> Result<Self, RouteError> {
-        Self::with_layout(graph, Layout::identity(), model, seed)
+        Self::with_layout(&graph, Layout::identity(), model, seed)
     }
 
     /// The same, with robots stored in `layout`'s order (results do not depend on it).
     pub fn with_layout(
-        graph: CommGraph,
+        graph: &CommGraph,
         layout: Layout,
         model: &ChannelModel,
         seed: u64,
     ) -> Result<Self, RouteError> {
-        let topo = Topology::new(&graph, layout);
+        let topo = Topology::new(graph, layout);
         let faults = Faults::new(model, &topo)?;
         let n = topo.n();
         let ring = (0..=faults.latency_rounds)
@@ -379,7 +378,6 @@ impl<M: Message> Router<M> {
         };
         let status = (0..topo.units()).map(|_| UnitStatus::default()).collect();
         Ok(Self {
-            graph,
             topo,
             faults,
             ring,
@@ -413,16 +411,11 @@ impl<M: Message> Router<M> {
         debug_assert_eq!(self.calls, 0, "wire_roundtrip is set before the first round");
         self.wire_roundtrip = on;
         self.seq = if on {
-            vec![0; self.graph.edge_count() * 2]
+            vec![0; self.topo.directed_edges()]
         } else {
             Vec::new()
         };
         self
-    }
-
-    #[must_use]
-    pub fn graph(&self) -> &CommGraph {
-        &self.graph
     }
 
     #[must_use]

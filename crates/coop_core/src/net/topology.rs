@@ -153,6 +153,12 @@ impl Topology {
         self.offsets.len() - 1
     }
 
+    /// Directed edges (twice the undirected ones).
+    #[must_use]
+    pub fn directed_edges(&self) -> usize {
+        self.nb_pos.len()
+    }
+
     #[inline]
     #[must_use]
     pub fn edges_of(&self, p: usize) -> std::ops::Range<usize> {

@@ -31,7 +31,9 @@ pub struct PlantConfig {
     pub friction: Friction,
     pub obstacles: Vec<Obstacle>,
     pub dt_s: f64,
-    /// When false the world is frozen: sensing still works, stepping does nothing (benches).
+    /// When false there are no dynamics: the load keeps its initial twist and moves as a rigid
+    /// body at that constant twist, whatever the robots do (benchmarks of the agents and the
+    /// message layer, whose sensors still see a load in motion).
     pub physics: bool,
     /// Physics sub-steps per control step (≥ 1); more approach continuous-time dynamics under
     /// forces held over the control step.
@@ -55,6 +57,20 @@ impl BodySnapshot {
         self.origin_in_world + Rotation2::new(self.angle_rad) * p_in_body
     }
 
+    /// The state after moving `t_s` at this constant twist: the centre of mass translates at
+    /// v_com, the body turns at ω about it (exact, not integrated).
+    #[must_use]
+    pub fn moved(&self, t_s: f64) -> BodySnapshot {
+        let com = self.com_in_world + t_s * self.v_com_in_world;
+        let turn = Rotation2::new(self.omega_rad_s * t_s);
+        BodySnapshot {
+            origin_in_world: com + turn * (self.origin_in_world - self.com_in_world),
+            angle_rad: self.angle_rad + self.omega_rad_s * t_s,
+            com_in_world: com,
+            ..*self
+        }
+    }
+
     /// Rigid-body velocity of a world point: v = v_com + ω (p − p_com)^⊥.
     #[must_use]
     pub fn velocity_at(&self, p_in_world: &Vector2<f64>) -> Vector2<f64> {
@@ -69,6 +85,9 @@ pub struct PayloadPlant {
     friction: Friction,
     physics: bool,
     substeps: u32,
+    /// Without physics: the state at t = 0 and the steps played since.
+    kinematic: Option<(BodySnapshot, u64)>,
+    dt_s: f64,
 }
 
 fn payload_collider(shape: &Shape) -> ColliderBuilder {
@@ -167,14 +186,26 @@ impl PayloadPlant {
                 ColliderBuilder::cuboid(hx, hy),
             );
         }
-        Self {
+        let mut plant = Self {
             world,
             body,
             mounts: cfg.robots.clone(),
             friction: cfg.friction,
             physics: cfg.physics,
             substeps,
+            kinematic: None,
+            dt_s: cfg.dt_s,
+        };
+        if !cfg.physics {
+            plant.kinematic = Some((plant.snapshot(), 0));
         }
+        plant
+    }
+
+    /// Whether stepping integrates the world (false: frozen, for benchmarks of the agents).
+    #[must_use]
+    pub fn physics(&self) -> bool {
+        self.physics
     }
 
     #[must_use]
@@ -189,6 +220,9 @@ impl PayloadPlant {
 
     #[must_use]
     pub fn snapshot(&self) -> BodySnapshot {
+        if let Some((s0, k)) = &self.kinematic {
+            return s0.moved(*k as f64 * self.dt_s);
+        }
         let b = &self.world.bodies[self.body];
         let pose = b.position();
         BodySnapshot {
@@ -221,7 +255,8 @@ impl PayloadPlant {
     /// dt, in `substeps` equal sub-steps; each re-applies the forces at the attachment points'
     /// current positions (the lever arms follow the body) and adds ground friction.
     pub fn apply_and_step(&mut self, forces_in_world: &[Vector2<f64>]) {
-        if !self.physics {
+        if let Some((_, k)) = &mut self.kinematic {
+            *k += 1;
             return;
         }
         for _ in 0..self.substeps {
@@ -240,8 +275,10 @@ impl PayloadPlant {
         b.reset_torques(true);
         let mut f_sum = Vector2::zeros();
         let mut tau_sum = 0.0;
+        // One rotation for every robot (what `point_in_world` computes, robot by robot).
+        let rot = Rotation2::new(snap.angle_rad);
         for (m, f) in self.mounts.iter().zip(forces_in_world) {
-            let p = snap.point_in_world(&m.attach_in_body);
+            let p = snap.origin_in_world + rot * m.attach_in_body;
             b.add_force_at_point(to_rapier(f), to_rapier(&p), true);
             f_sum += f;
             tau_sum += perp(&(p - snap.com_in_world)).dot(f);

@@ -5,6 +5,7 @@ use super::spec::*;
 use super::validate::validate;
 use crate::error::{CoreError, ScenarioError};
 use crate::graph::CommGraph;
+use crate::net::Layout;
 use crate::plant::manipulator::ManipulatorPlantConfig;
 use crate::plant::{MassSpec, PlantConfig, RobotMount};
 use nalgebra::Vector2;
@@ -18,6 +19,8 @@ pub struct Plan {
     /// The manipulator world, when the robots have arms (then `plant` is unused).
     pub arms: Option<ManipulatorPlantConfig>,
     pub steps: u64,
+    /// Where the runtime stores each robot (results are indexed by id whatever it is).
+    pub layout: Layout,
 }
 
 impl Plan {
@@ -92,6 +95,7 @@ impl Plan {
             plant,
             arms,
             steps,
+            layout: Layout::identity(),
         })
     }
 

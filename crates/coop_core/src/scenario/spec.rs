@@ -180,6 +180,18 @@ pub struct NoiseSpec {
     pub wrench_std: f64,
 }
 
+impl NoiseSpec {
+    /// Whether no sensor has any noise (then no robot needs a noise stream).
+    #[must_use]
+    pub fn is_zero(&self) -> bool {
+        self.velocity_std_m_s == 0.0
+            && self.force_std_n == 0.0
+            && self.joint_pos_std == 0.0
+            && self.joint_vel_std == 0.0
+            && self.wrench_std == 0.0
+    }
+}
+
 /// The payload's state at t = 0.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

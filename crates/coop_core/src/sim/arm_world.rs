@@ -1,9 +1,11 @@
 //! The load with manipulators as the loop's [`World`]: each robot senses its own joints and
 //! wrist, and acts with base forces and joint torques.
 
-use super::{RobotIo, World};
+use super::World;
+use super::io::{Io, RobotIo};
 use crate::agent::{ArmSense, Command, Local};
 use crate::model::MAX_DOF;
+use crate::net::Layout;
 use crate::plant::BodySnapshot;
 use crate::plant::manipulator::{JointReading, ManipulatorPlant, ManipulatorPlantConfig};
 use crate::record::{ARM_POINTS, ArmSample, Recording};
@@ -21,6 +23,7 @@ pub(crate) struct ArmWorld {
     scratch: Scratch,
     /// When false the world is frozen (benchmarks of the agents alone).
     physics: bool,
+    layout: Layout,
 }
 
 #[derive(Default)]
@@ -36,7 +39,7 @@ struct Scratch {
 }
 
 impl ArmWorld {
-    pub(crate) fn new(cfg: &ManipulatorPlantConfig, physics: bool) -> Self {
+    pub(crate) fn new(cfg: &ManipulatorPlantConfig, physics: bool, layout: &Layout) -> Self {
         let plant = ManipulatorPlant::new(cfg);
         let n = plant.n_robots();
         Self {
@@ -45,6 +48,7 @@ impl ArmWorld {
             plant,
             scratch: Scratch::default(),
             physics,
+            layout: layout.clone(),
         }
     }
 }
@@ -66,20 +70,24 @@ impl World for ArmWorld {
         }
     }
 
-    fn sense(&self, i: usize, t_s: f64, r: &mut RobotIo, noise: &NoiseSpec) -> Local {
+    fn sense(&self, p: usize, step: u64, t_s: f64, io: RobotIo<'_>, noise: &NoiseSpec) -> Local {
+        let i = self.layout.id_of(p) as usize;
         let JointReading { dof, mut q, mut qd } = self.readings[i];
         let mut wrench = self.plant.wrist_wrench(i);
-        let mut add = |v: &mut [f64], std: f64| {
-            if std > 0.0 {
-                for x in v {
-                    *x += std * r.rng.sample::<f64, _>(StandardNormal);
+        if let Some(rng) = io.rng {
+            let mut add = |v: &mut [f64], std: f64| {
+                if std > 0.0 {
+                    for x in v {
+                        *x += std * rng.sample::<f64, _>(StandardNormal);
+                    }
                 }
-            }
-        };
-        add(&mut q[..dof], noise.joint_pos_std);
-        add(&mut qd[..dof], noise.joint_vel_std);
-        add(&mut wrench, noise.wrench_std);
+            };
+            add(&mut q[..dof], noise.joint_pos_std);
+            add(&mut qd[..dof], noise.joint_vel_std);
+            add(&mut wrench, noise.wrench_std);
+        }
         Local {
+            step,
             t_s,
             v_contact_in_world: Vector2::zeros(),
             f_applied_in_world: Vector2::zeros(),
@@ -89,12 +97,12 @@ impl World for ArmWorld {
                 q,
                 qd,
                 wrench_on_load: wrench,
-                tau_applied: tau_of(&r.cmd),
+                tau_applied: tau_of(io.cmd),
             }),
         }
     }
 
-    fn record(&mut self, rec: &mut Recording, io: &[RobotIo]) {
+    fn record(&mut self, rec: &mut Recording, io: &Io) {
         let n = self.plant.n_robots();
         let s = &mut self.scratch;
         s.q.clear();
@@ -105,13 +113,14 @@ impl World for ArmWorld {
         s.tips.clear();
         s.tip_vels.clear();
         s.forces.clear();
-        for (i, (r, io_i)) in self.readings.iter().zip(io).enumerate().take(n) {
+        for (i, r) in self.readings.iter().enumerate().take(n) {
+            let cmd = &io.cmd[self.layout.pos_of(i as u32)];
             let pad = |out: &mut Vec<f64>, v: &[f64; MAX_DOF]| {
                 out.extend((0..MAX_DOF).map(|k| if k < r.dof { v[k] } else { f64::NAN }));
             };
             pad(&mut s.q, &r.q);
             pad(&mut s.qd, &r.qd);
-            pad(&mut s.tau, &tau_of(&io_i.cmd));
+            pad(&mut s.tau, &tau_of(cmd));
             let h = self.plant.wrist_wrench(i);
             s.wrench.extend_from_slice(&h);
             s.forces.push(Vector2::new(h[0], h[1]));
@@ -142,9 +151,9 @@ impl World for ArmWorld {
         });
     }
 
-    fn step(&mut self, io: &[RobotIo]) {
-        for (t, r) in self.tau.iter_mut().zip(io) {
-            *t = tau_of(&r.cmd);
+    fn step(&mut self, io: &Io) {
+        for (i, t) in self.tau.iter_mut().enumerate() {
+            *t = tau_of(&io.cmd[self.layout.pos_of(i as u32)]);
         }
         if self.physics {
             self.plant.apply_and_step(&self.tau);

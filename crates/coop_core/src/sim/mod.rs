@@ -1,28 +1,29 @@
-//! The loop of DESIGN.md: sense → R rounds → act → record → physics step.
+//! The loop of DESIGN.md: sense → R rounds → act → record → physics step, as a [`Session`]
+//! that is built once and stepped (`run_plan` plays it to the end).
 //!
 //! Agents are stepped in parallel with rayon when the team is large enough (see
 //! [`ExecutionSpec`]); every per-robot random draw comes from that robot's own stream and every
 //! sum over robots is taken serially in id order, so serial and parallel runs are bit-identical.
+//! How one step is played is in [`engine`].
 
 mod arm_world;
+mod engine;
+mod io;
 mod payload_world;
+mod reports;
 
-use crate::agent::{Agent, AgentContext, Command, Local, probe_width};
+use crate::agent::{Agent, AgentContext, Local};
 use crate::algorithms::consensus::ConsensusAgent;
 use crate::algorithms::franchi::{FranchiAgent, FranchiIdealAgent, FranchiMode, FranchiSpec};
 use crate::algorithms::transport_pi::TransportPiAgent;
 use crate::error::CoreError;
 use crate::ids::{Stream, rng_for};
-use crate::net::{NetCounters, Router};
+use crate::net::NetCounters;
 use crate::record::Recording;
 use crate::scenario::{AlgorithmSpec, ExecutionSpec, NoiseSpec, Plan, ScenarioSpec};
 use arm_world::ArmWorld;
-use nalgebra::Vector2;
 use payload_world::PayloadWorld;
 use rand::RngExt;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
-use rayon::prelude::*;
 
 /// Told how far a run has got; returning `false` cancels it.
 pub trait Progress: Send {
@@ -46,6 +47,9 @@ pub struct RunOutput {
     pub net_totals: Vec<NetCounters>,
     /// Per-agent state size in bytes at the end of the run.
     pub state_bytes: Vec<usize>,
+    /// Bytes the runtime held for the whole team besides the agents (message arenas, counters,
+    /// topology, I/O, noise streams).
+    pub runtime_bytes: usize,
     /// Things the user should know about the result (never silent).
     pub warnings: Vec<String>,
     pub steps: u64,
@@ -73,13 +77,18 @@ pub fn agent_context(plan: &Plan, i: u32) -> AgentContext {
 
 /// Runs an already built plan with the agents its algorithm names.
 pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, CoreError> {
+    Session::new(plan)?.run(progress)
+}
+
+/// The session of a plan's algorithm, and the warnings the scenario itself gives.
+fn build_session(plan: &Plan) -> Result<Session, CoreError> {
     let n = plan.n() as u32;
     match &plan.spec.algorithm {
         AlgorithmSpec::TransportPi(gains) => {
             let agents = (0..n)
                 .map(|i| TransportPiAgent::new(&agent_context(plan, i), *gains))
                 .collect();
-            run_agents(plan, agents, progress)
+            Session::with_agents(plan, agents)
         }
         AlgorithmSpec::Franchi(f) => {
             let mut out = match f.mode {
@@ -87,13 +96,13 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
                     let agents = (0..n)
                         .map(|i| FranchiAgent::new(&agent_context(plan, i), f))
                         .collect();
-                    run_agents(plan, agents, progress)
+                    Session::with_agents(plan, agents)
                 }
                 FranchiMode::Ideal => {
                     let agents = (0..n)
                         .map(|i| FranchiIdealAgent::new(&agent_context(plan, i), f))
                         .collect();
-                    run_agents(plan, agents, progress)
+                    Session::with_agents(plan, agents)
                 }
             }?;
             out.warnings.extend(franchi_scenario_warnings(plan, f));
@@ -110,7 +119,7 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
                     )
                 })
                 .collect();
-            let mut out = run_agents(plan, agents, progress)?;
+            let mut out = Session::with_agents(plan, agents)?;
             out.warnings.extend(build::warnings(plan, e));
             Ok(out)
         }
@@ -125,7 +134,7 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
                     )
                 })
                 .collect();
-            let mut out = run_agents(plan, agents, progress)?;
+            let mut out = Session::with_agents(plan, agents)?;
             out.warnings.extend(build::warnings(plan, p));
             Ok(out)
         }
@@ -142,7 +151,7 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
                     ConsensusAgent::new(&ctx, x0)
                 })
                 .collect();
-            let mut out = run_agents(plan, agents, progress)?;
+            let mut out = Session::with_agents(plan, agents)?;
             if !plan.graph.is_connected() {
                 out.warnings.push(
                     "the communication graph is not connected: consensus agrees only within each component".into(),
@@ -177,27 +186,19 @@ fn franchi_scenario_warnings(plan: &Plan, f: &FranchiSpec) -> Vec<String> {
     w
 }
 
-/// Each robot's private I/O: its sensor noise stream and what it commanded last step.
-pub(crate) struct RobotIo {
-    rng: ChaCha8Rng,
-    cmd: Command,
-    /// The velocity this robot measured (force robots; recorded as `robot_vel`).
-    v_meas: Vector2<f64>,
-    alive: bool,
-}
-
 /// What the loop needs from a physical world: the payload with force robots
-/// ([`PayloadWorld`]) or the load with manipulators ([`ArmWorld`]).
+/// ([`PayloadWorld`]) or the load with manipulators ([`ArmWorld`]). Robots are addressed by
+/// position (see [`crate::net::Layout`]); sums over robots run in id order.
 pub(crate) trait World: Sync {
     /// Reads the state once per step, before sensing; `oracle` asks for the truth that
-    /// baseline agents are given ([`Agent::ORACLE`]).
+    /// baseline agents are given ([`Agent::ORACLE`]). `alive` is by position.
     fn begin_step(&mut self, alive: &[bool], oracle: bool);
-    /// Robot `i`'s own sensor reading, noise drawn from its own stream.
-    fn sense(&self, i: usize, t_s: f64, io: &mut RobotIo, noise: &NoiseSpec) -> Local;
+    /// The own sensor reading of the robot at position `p`, noise drawn from its own stream.
+    fn sense(&self, p: usize, step: u64, t_s: f64, io: io::RobotIo<'_>, noise: &NoiseSpec) -> Local;
     /// Appends this world's channels of one sample (the state read by `begin_step`).
-    fn record(&mut self, rec: &mut Recording, io: &[RobotIo]);
+    fn record(&mut self, rec: &mut Recording, io: &io::Io);
     /// Applies every robot's command over the control step and advances the world.
-    fn step(&mut self, io: &[RobotIo]);
+    fn step(&mut self, io: &io::Io);
     /// Mass and inertia (about its centre of mass) of what the robots move, as the physics
     /// engine has them.
     fn mass_properties(&self) -> (f64, f64);
@@ -207,208 +208,176 @@ fn use_parallel(exec: &ExecutionSpec, n: usize) -> bool {
     exec.threads != 1 && n >= exec.parallel_min_robots as usize
 }
 
-/// Runs `f` on every (agent, io, probe row) triple, in parallel when asked. Each call touches
-/// only its own robot's data, so the order of calls cannot change the result.
-fn for_each_robot<A: Agent>(
-    parallel: bool,
-    agents: &mut [A],
-    io: &mut [RobotIo],
-    f: impl Fn(usize, &mut A, &mut RobotIo) + Sync + Send,
-) {
-    if parallel {
-        agents
-            .par_iter_mut()
-            .zip(io.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (a, r))| f(i, a, r));
-    } else {
-        agents
-            .iter_mut()
-            .zip(io.iter_mut())
-            .enumerate()
-            .for_each(|(i, (a, r))| f(i, a, r));
-    }
-}
-
-/// The generic loop, for any agent type. Agents come fully built from their own configs.
-pub fn run_agents<A: Agent>(
+/// Runs `agents` (in id order, each built from its own config only) on a plan.
+pub fn run_agents<A: Agent + 'static>(
     plan: &Plan,
     agents: Vec<A>,
     progress: &mut dyn Progress,
 ) -> Result<RunOutput, CoreError> {
-    let exec = plan.spec.execution;
-    let parallel = use_parallel(&exec, plan.n());
-    let go = |agents: Vec<A>, progress: &mut dyn Progress| match &plan.arms {
-        Some(arms) => run_loop(
-            plan,
-            ArmWorld::new(arms, exec.physics),
-            agents,
-            parallel,
-            progress,
-        ),
-        None => run_loop(
-            plan,
-            PayloadWorld::new(&plan.plant),
-            agents,
-            parallel,
-            progress,
-        ),
-    };
-    if parallel {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(exec.threads as usize)
-            .build()
-            .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?;
-        pool.install(|| go(agents, progress))
-    } else {
-        go(agents, progress)
+    Session::with_agents(plan, agents)?.run(progress)
+}
+
+/// A run in progress: its world, router and agents built once, then stepped. Built by
+/// [`Session::new`] for the algorithm a plan names, or [`Session::with_agents`] for agents built
+/// elsewhere; [`Session::advance`] plays steps, [`Session::finish`] gives the output.
+pub struct Session {
+    inner: Box<dyn Stepper>,
+    /// The worker threads of a parallel run (owned by the session, so a run that is stepped in
+    /// pieces keeps its pool).
+    pool: Option<rayon::ThreadPool>,
+    /// What the scenario itself warns about, appended to the agents' reports at the end.
+    warnings: Vec<String>,
+}
+
+/// A type-erased [`engine::Engine`].
+trait Stepper: Send {
+    fn advance(&mut self, max_steps: u64, progress: &mut dyn Progress) -> Result<u64, CoreError>;
+    fn done(&self) -> bool;
+    fn probes_now(&self) -> (Vec<crate::agent::ProbeSpec>, Vec<f64>);
+    fn step_index(&self) -> u64;
+    fn set_parallel(&mut self, on: bool);
+    fn runtime_bytes(&self) -> usize;
+    fn finish(self: Box<Self>) -> RunOutput;
+}
+
+impl<A: Agent, W: World + Send> Stepper for engine::Engine<A, W> {
+    fn advance(&mut self, max_steps: u64, progress: &mut dyn Progress) -> Result<u64, CoreError> {
+        engine::Engine::advance(self, max_steps, progress)
+    }
+    fn done(&self) -> bool {
+        engine::Engine::done(self)
+    }
+    fn probes_now(&self) -> (Vec<crate::agent::ProbeSpec>, Vec<f64>) {
+        engine::Engine::probes_now(self)
+    }
+    fn step_index(&self) -> u64 {
+        engine::Engine::step_index(self)
+    }
+    fn set_parallel(&mut self, on: bool) {
+        engine::Engine::set_parallel(self, on);
+    }
+    fn runtime_bytes(&self) -> usize {
+        engine::Engine::runtime_bytes(self)
+    }
+    fn finish(self: Box<Self>) -> RunOutput {
+        engine::Engine::finish(*self)
     }
 }
 
-fn run_loop<A: Agent, W: World>(
-    plan: &Plan,
-    mut world: W,
-    mut agents: Vec<A>,
-    parallel: bool,
-    progress: &mut dyn Progress,
-) -> Result<RunOutput, CoreError> {
-    let spec = &plan.spec;
-    let n = plan.n();
-    let dt = spec.dt_s;
-    let rounds = spec.rounds_per_step;
-    let noise = spec.noise;
-    let mut router: Router<A::Msg> = Router::new(plan.graph.clone(), &spec.channel, spec.seed)?
-        .parallel(parallel)
-        .wire_roundtrip(spec.execution.wire_roundtrip);
-    let mut io: Vec<RobotIo> = (0..n)
-        .map(|i| RobotIo {
-            rng: rng_for(spec.seed, Stream::SensorNoise, i as u64),
-            cmd: Command::Idle,
-            v_meas: Vector2::zeros(),
-            alive: true,
+impl Session {
+    /// Builds the agents the plan's algorithm names and everything around them.
+    pub fn new(plan: &Plan) -> Result<Self, CoreError> {
+        build_session(plan)
+    }
+
+    /// Builds a session around `agents` (in id order, each built from its own config only).
+    pub fn with_agents<A: Agent + 'static>(plan: &Plan, agents: Vec<A>) -> Result<Self, CoreError> {
+        let exec = plan.spec.execution;
+        let parallel = use_parallel(&exec, plan.n());
+        // Stored by position.
+        let agents = if plan.layout.is_identity() {
+            agents
+        } else {
+            let mut slots: Vec<Option<A>> = agents.into_iter().map(Some).collect();
+            (0..plan.n())
+                .map(|p| slots[plan.layout.id_of(p) as usize].take().expect("a permutation"))
+                .collect()
+        };
+        let pool = if parallel {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(exec.threads as usize)
+                    .build()
+                    .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?,
+            )
+        } else {
+            None
+        };
+        let inner: Box<dyn Stepper> = match &plan.arms {
+            Some(arms) => Box::new(engine::Engine::new(
+                plan,
+                ArmWorld::new(arms, exec.physics, &plan.layout),
+                agents,
+                parallel,
+            )?),
+            None => Box::new(engine::Engine::new(
+                plan,
+                PayloadWorld::new(&plan.plant, &plan.layout),
+                agents,
+                parallel,
+            )?),
+        };
+        Ok(Self {
+            inner,
+            pool,
+            warnings: Vec::new(),
         })
-        .collect();
-    let width = probe_width::<A>(n);
-    let mut rec = Recording::new(n, &spec.record, &A::probe_specs(n));
-    let mut probe_row = vec![0.0; n * width];
-    let mut alive = vec![true; n];
-    let every = u64::from(spec.record.every);
-    let tick_every = (plan.steps / 200).max(1);
-    let mut cancelled = false;
+    }
 
-    for k in 0..=plan.steps {
-        let t_s = k as f64 * dt;
-        for (i, a) in alive.iter_mut().enumerate() {
-            *a = router.alive(i as u32, t_s);
-        }
-        world.begin_step(&alive, A::ORACLE);
-        // Sense: each robot reads its own sensors, with noise from its own stream.
-        let w = &world;
-        for_each_robot(parallel, &mut agents, &mut io, |i, agent, r| {
-            r.alive = alive[i];
-            if !r.alive {
-                r.v_meas = Vector2::repeat(f64::NAN);
-                return;
-            }
-            agent.sense(&w.sense(i, t_s, r, &noise));
-        });
-        // Communicate: R synchronous rounds (the router skips crashed robots).
-        for r in 0..rounds {
-            let g = k * u64::from(rounds) + u64::from(r);
-            router.exchange(g, t_s, &mut agents, |_, agent, inbox, out| {
-                agent.exchange(r, inbox, out)
-            })?;
-            router.deliver_and_send(g, t_s)?;
-        }
-        // Act.
-        for_each_robot(parallel, &mut agents, &mut io, |_, agent, r| {
-            r.cmd = if r.alive { agent.act() } else { Command::Idle };
-        });
-        // Record.
-        if k % every == 0 || k == plan.steps {
-            if width > 0 {
-                for (i, a) in agents.iter().enumerate() {
-                    let row = &mut probe_row[i * width..(i + 1) * width];
-                    if alive[i] {
-                        a.probe(row)
-                    } else {
-                        row.fill(f64::NAN)
-                    }
-                }
-            }
-            rec.push(t_s, &alive, &probe_row, |i| router.counters(i as u32));
-            world.record(&mut rec, &io);
-        }
-        if k == plan.steps {
-            break;
-        }
-        // Step the world (inputs summed serially in robot order).
-        world.step(&io);
-        if k % tick_every == 0 && !progress.tick(k, plan.steps) {
-            cancelled = true;
-            break;
+    /// Plays up to `max_steps` control steps; returns how many were played (0 once done).
+    pub fn advance(&mut self, max_steps: u64, progress: &mut dyn Progress) -> Result<u64, CoreError> {
+        let inner = &mut self.inner;
+        match &self.pool {
+            Some(pool) => pool.install(|| inner.advance(max_steps, progress)),
+            None => inner.advance(max_steps, progress),
         }
     }
-    if !cancelled {
-        progress.tick(plan.steps, plan.steps);
-    }
-    let mut warnings = collect_reports(&agents);
-    if cancelled {
-        warnings
-            .push("the run was cancelled before its end: the recording stops early".to_string());
-    }
-    let (total_mass_kg, total_inertia_kg_m2) = world.mass_properties();
-    Ok(RunOutput {
-        recording: rec,
-        net_totals: (0..n).map(|i| router.counters(i as u32)).collect(),
-        state_bytes: agents.iter().map(Agent::state_bytes).collect(),
-        warnings,
-        steps: plan.steps,
-        total_mass_kg,
-        total_inertia_kg_m2,
-        cancelled,
-    })
-}
 
-/// The agents' reports, each distinct message once with the robots that gave it.
-fn collect_reports<A: Agent>(agents: &[A]) -> Vec<String> {
-    let mut by_msg: Vec<(String, Vec<usize>)> = Vec::new();
-    let mut buf = Vec::new();
-    for (i, a) in agents.iter().enumerate() {
-        buf.clear();
-        a.report(&mut buf);
-        for m in buf.drain(..) {
-            match by_msg.iter_mut().find(|(k, _)| *k == m) {
-                Some((_, ids)) => ids.push(i),
-                None => by_msg.push((m, vec![i])),
-            }
+    /// Runs on `threads` worker threads from now on (1: serially; 0: one per core). Results do
+    /// not depend on it.
+    pub fn set_threads(&mut self, threads: u32) -> Result<(), CoreError> {
+        if threads == 1 {
+            self.pool = None;
+            self.inner.set_parallel(false);
+            return Ok(());
         }
+        self.pool = Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads as usize)
+                .build()
+                .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?,
+        );
+        self.inner.set_parallel(true);
+        Ok(())
     }
-    by_msg
-        .into_iter()
-        .map(|(m, ids)| {
-            let who = if ids.len() == agents.len() {
-                "every robot".to_string()
-            } else if ids.len() <= 8 {
-                let list: Vec<String> = ids.iter().map(ToString::to_string).collect();
-                format!(
-                    "robot{} {}",
-                    if ids.len() > 1 { "s" } else { "" },
-                    list.join(", ")
-                )
-            } else {
-                format!(
-                    "{} of {} robots (first: {})",
-                    ids.len(),
-                    agents.len(),
-                    ids[0]
-                )
-            };
-            format!("{who}: {m}")
-        })
-        .collect()
-}
 
-pub(crate) fn gaussian2(rng: &mut ChaCha8Rng) -> Vector2<f64> {
-    Vector2::new(rng.sample(StandardNormal), rng.sample(StandardNormal))
+    /// Every robot's probes now, (n, total width) in id order (NaN for crashed robots), with
+    /// their names and widths.
+    #[must_use]
+    pub fn probes_now(&self) -> (Vec<crate::agent::ProbeSpec>, Vec<f64>) {
+        self.inner.probes_now()
+    }
+
+    /// The next control step to play (the number played so far).
+    #[must_use]
+    pub fn step_index(&self) -> u64 {
+        self.inner.step_index()
+    }
+
+    /// Whether the run has played its last step (or was cancelled).
+    #[must_use]
+    pub fn done(&self) -> bool {
+        self.inner.done()
+    }
+
+    /// Bytes the runtime holds for the team besides the agents (arenas, counters, topology,
+    /// I/O).
+    #[must_use]
+    pub fn runtime_bytes(&self) -> usize {
+        self.inner.runtime_bytes()
+    }
+
+    /// The output of the steps played so far.
+    #[must_use]
+    pub fn finish(self) -> RunOutput {
+        let mut out = self.inner.finish();
+        out.warnings.extend(self.warnings);
+        out
+    }
+
+    /// Plays to the end and gives the output.
+    pub fn run(mut self, progress: &mut dyn Progress) -> Result<RunOutput, CoreError> {
+        self.advance(u64::MAX, progress)?;
+        Ok(self.finish())
+    }
 }

@@ -1,36 +1,56 @@
 //! The payload with force robots as the loop's [`World`]: each robot senses the velocity of its
 //! attachment point and acts with a force there.
 
-use super::{RobotIo, World, gaussian2};
+use super::World;
+use super::io::{Io, RobotIo};
 use crate::agent::{Command, Local, Oracle};
+use crate::net::Layout;
 use crate::plant::{BodySnapshot, PayloadPlant, PlantConfig};
 use crate::record::Recording;
 use crate::scenario::NoiseSpec;
-use nalgebra::Vector2;
+use nalgebra::{Rotation2, Vector2};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 
 pub(crate) struct PayloadWorld {
     plant: PayloadPlant,
     snap: BodySnapshot,
-    /// Attachment points in the world at the current step.
-    points: Vec<Vector2<f64>>,
+    /// The body's rotation at the current step: computed once, shared by every robot.
+    rot: Rotation2<f64>,
+    /// Attachment points in the body frame, by position.
+    attach: Vec<Vector2<f64>>,
+    layout: Layout,
     truth: Option<Truth>,
-    /// Scratch: the forces handed to the plant or the recorder, the velocities recorded.
+    /// Scratch by id: the forces handed to the plant or the recorder, points and velocities.
     forces: Vec<Vector2<f64>>,
+    points: Vec<Vector2<f64>>,
     vels: Vec<Vector2<f64>>,
 }
 
 impl PayloadWorld {
-    pub(crate) fn new(cfg: &PlantConfig) -> Self {
+    pub(crate) fn new(cfg: &PlantConfig, layout: &Layout) -> Self {
         let plant = PayloadPlant::new(cfg);
         let n = plant.n_robots();
+        let snap = plant.snapshot();
         Self {
-            snap: plant.snapshot(),
+            rot: Rotation2::new(snap.angle_rad),
+            snap,
+            attach: (0..n)
+                .map(|p| plant.mounts()[layout.id_of(p) as usize].attach_in_body)
+                .collect(),
+            layout: layout.clone(),
             plant,
-            points: vec![Vector2::zeros(); n],
             truth: None,
-            forces: vec![Vector2::zeros(); n],
-            vels: vec![Vector2::zeros(); n],
+            forces: Vec::new(),
+            points: Vec::new(),
+            vels: Vec::new(),
         }
+    }
+
+    /// The world point of the robot at position p (what `BodySnapshot::point_in_world` gives).
+    #[inline]
+    fn point(&self, p: usize) -> Vector2<f64> {
+        self.snap.origin_in_world + self.rot * self.attach[p]
     }
 }
 
@@ -41,48 +61,78 @@ fn force_of(cmd: &Command) -> Vector2<f64> {
     }
 }
 
+pub(crate) fn gaussian2(rng: &mut ChaCha8Rng) -> Vector2<f64> {
+    use rand::RngExt;
+    Vector2::new(rng.sample(StandardNormal), rng.sample(StandardNormal))
+}
+
 impl World for PayloadWorld {
     fn begin_step(&mut self, alive: &[bool], oracle: bool) {
         self.snap = self.plant.snapshot();
-        for (p, m) in self.points.iter_mut().zip(self.plant.mounts()) {
-            *p = self.snap.point_in_world(&m.attach_in_body);
+        self.rot = Rotation2::new(self.snap.angle_rad);
+        if oracle {
+            let n = self.attach.len();
+            let points: Vec<Vector2<f64>> = (0..n)
+                .map(|id| self.point(self.layout.pos_of(id as u32)))
+                .collect();
+            let alive_by_id: Vec<bool> = (0..n)
+                .map(|id| alive[self.layout.pos_of(id as u32)])
+                .collect();
+            self.truth = Some(Truth::new(&self.plant, &self.snap, &points, &alive_by_id));
         }
-        self.truth = oracle.then(|| Truth::new(&self.plant, &self.snap, &self.points, alive));
     }
 
-    fn sense(&self, i: usize, t_s: f64, r: &mut RobotIo, noise: &NoiseSpec) -> Local {
-        let p = self.points[i];
-        let mut v = self.snap.velocity_at(&p);
-        let mut f = force_of(&r.cmd);
-        if noise.velocity_std_m_s > 0.0 {
-            v += noise.velocity_std_m_s * gaussian2(&mut r.rng);
+    #[inline]
+    fn sense(&self, p: usize, step: u64, t_s: f64, io: RobotIo<'_>, noise: &NoiseSpec) -> Local {
+        let point = self.point(p);
+        let mut v = self.snap.velocity_at(&point);
+        let mut f = force_of(io.cmd);
+        if let Some(rng) = io.rng {
+            if noise.velocity_std_m_s > 0.0 {
+                v += noise.velocity_std_m_s * gaussian2(rng);
+            }
+            if noise.force_std_n > 0.0 {
+                f += noise.force_std_n * gaussian2(rng);
+            }
         }
-        if noise.force_std_n > 0.0 {
-            f += noise.force_std_n * gaussian2(&mut r.rng);
+        if let Some(m) = io.v_meas {
+            *m = v;
         }
-        r.v_meas = v;
         Local {
+            step,
             t_s,
             v_contact_in_world: v,
             f_applied_in_world: f,
-            oracle: self.truth.as_ref().map(|t| t.for_robot(&p)),
+            oracle: self.truth.as_ref().map(|t| t.for_robot(&point)),
             arm: None,
         }
     }
 
-    fn record(&mut self, rec: &mut Recording, io: &[RobotIo]) {
-        for ((f, v), r) in self.forces.iter_mut().zip(&mut self.vels).zip(io) {
-            *f = force_of(&r.cmd);
-            *v = r.v_meas;
+    fn record(&mut self, rec: &mut Recording, io: &Io) {
+        let n = self.attach.len();
+        self.forces.clear();
+        self.points.clear();
+        self.vels.clear();
+        for id in 0..n {
+            let p = self.layout.pos_of(id as u32);
+            self.forces.push(force_of(&io.cmd[p]));
+            self.points.push(self.point(p));
+            self.vels.push(io.v_meas[p]);
         }
         rec.push_payload(&self.snap);
         rec.push_robots(&self.points, &self.vels, &self.forces);
     }
 
-    fn step(&mut self, io: &[RobotIo]) {
-        for (f, r) in self.forces.iter_mut().zip(io) {
-            *f = force_of(&r.cmd);
+    fn step(&mut self, io: &Io) {
+        if !self.plant.physics() {
+            // The load moves at its constant twist; the forces act on nothing.
+            self.plant.apply_and_step(&[]);
+            return;
         }
+        let n = self.attach.len();
+        self.forces.clear();
+        self.forces
+            .extend((0..n).map(|id| force_of(&io.cmd[self.layout.pos_of(id as u32)])));
         self.plant.apply_and_step(&self.forces);
     }
 
@@ -91,7 +141,7 @@ impl World for PayloadWorld {
     }
 }
 
-/// The true load state of one step, for baseline agents ([`Agent::ORACLE`]).
+/// The true load state of one step, for baseline agents ([`crate::agent::Agent::ORACLE`]).
 pub(crate) struct Truth {
     mass_kg: f64,
     inertia_kg_m2: f64,
@@ -104,6 +154,7 @@ pub(crate) struct Truth {
 }
 
 impl Truth {
+    /// From every robot's point and liveness, in id order (the order of the sums).
     fn new(
         plant: &PayloadPlant,
         snap: &BodySnapshot,
