@@ -5,7 +5,7 @@
 mod common;
 
 use coop_core::agent::Agent;
-use coop_core::algorithms::franchi::{FranchiAgent, FranchiMode, FranchiSpec};
+use coop_core::algorithms::franchi::{FranchiAgent, FranchiMode, FranchiShared, FranchiSpec};
 use coop_core::record::Recording;
 use coop_core::scenario::{AlgorithmSpec, GraphSpec, Plan, ScenarioSpec};
 use coop_core::sim::{RunOutput, Silent, agent_context, run, run_agents, run_plan};
@@ -212,8 +212,10 @@ fn agents_are_built_from_their_own_config_only() {
     let AlgorithmSpec::Franchi(spec) = plan.spec.algorithm else {
         unreachable!()
     };
+    // What every robot's copy of the section has in common is built once for the team.
+    let shared = FranchiShared::new(&spec, plan.spec.dt_s);
     let agents: Vec<FranchiAgent> = (0..plan.n() as u32)
-        .map(|i| FranchiAgent::new(&agent_context(&plan, i), &spec))
+        .map(|i| FranchiAgent::new(&agent_context(&plan, i), &shared))
         .collect();
     let by_hand = run_agents(&plan, agents, &mut Silent).unwrap();
     let by_runtime = run_plan(&plan, &mut Silent).unwrap();

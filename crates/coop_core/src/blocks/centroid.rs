@@ -51,6 +51,12 @@ impl CentroidEstimator {
         self.x = nalgebra::Rotation2::new(angle_rad) * self.x;
     }
 
+    /// Sets the estimate (an [`CentroidEstimator::update`] computed by the caller, term by
+    /// term as messages arrive).
+    pub fn set(&mut self, x: Vector2<f64>) {
+        self.x = x;
+    }
+
     #[must_use]
     pub fn message(&self) -> CentroidMsg {
         CentroidMsg {

@@ -56,15 +56,21 @@ impl<const D: usize> PushSum<D> {
     /// one taken from that neighbour (a reordering) add nothing.
     pub fn receive(&mut self, received: impl IntoIterator<Item = (usize, PushSumTotals<D>)>) {
         for (j, t) in received {
-            let (rho_y, rho_w) = &mut self.rho[j];
-            if t.tau < *rho_w {
-                continue;
-            }
-            self.y += t.sigma - *rho_y;
-            self.w += t.tau - *rho_w;
-            *rho_y = t.sigma;
-            *rho_w = t.tau;
+            self.receive_one(j, &t);
         }
+    }
+
+    /// Takes in the totals of neighbour `j` (its index in the neighbour list).
+    #[inline]
+    pub fn receive_one(&mut self, j: usize, t: &PushSumTotals<D>) {
+        let (rho_y, rho_w) = &mut self.rho[j];
+        if t.tau < *rho_w {
+            return;
+        }
+        self.y += t.sigma - *rho_y;
+        self.w += t.tau - *rho_w;
+        *rho_y = t.sigma;
+        *rho_w = t.tau;
     }
 
     /// Injects the input's change since the last call (once per step).

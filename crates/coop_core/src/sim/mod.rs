@@ -14,7 +14,9 @@ mod reports;
 
 use crate::agent::{Agent, AgentContext, Local};
 use crate::algorithms::consensus::ConsensusAgent;
-use crate::algorithms::franchi::{FranchiAgent, FranchiIdealAgent, FranchiMode, FranchiSpec};
+use crate::algorithms::franchi::{
+    FranchiAgent, FranchiIdealAgent, FranchiMode, FranchiShared, FranchiSpec,
+};
 use crate::algorithms::transport_pi::TransportPiAgent;
 use crate::error::CoreError;
 use crate::ids::{Stream, rng_for};
@@ -93,8 +95,9 @@ fn build_session(plan: &Plan) -> Result<Session, CoreError> {
         AlgorithmSpec::Franchi(f) => {
             let mut out = match f.mode {
                 FranchiMode::Estimated => {
+                    let shared = FranchiShared::new(f, plan.spec.dt_s);
                     let agents = (0..n)
-                        .map(|i| FranchiAgent::new(&agent_context(plan, i), f))
+                        .map(|i| FranchiAgent::new(&agent_context(plan, i), &shared))
                         .collect();
                     Session::with_agents(plan, agents)
                 }

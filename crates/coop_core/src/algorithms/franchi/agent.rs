@@ -20,24 +20,70 @@ use super::probes::{PROBES, ProbeRow, valid};
 use super::spec::FranchiSpec;
 use super::timing::{AlphaBeta, Turner, ring_get, ring_put};
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
-use crate::blocks::centroid::{CentroidEstimator, CentroidMsg};
-use crate::blocks::filtered_lls::ScalarLls;
+use crate::blocks::centroid::CentroidEstimator;
+use crate::blocks::consensus::metropolis_weight;
+use crate::blocks::filtered_lls::{LlsGains, ScalarLls};
 use crate::blocks::push_sum::{PushSum, PushSumTotals};
 use crate::blocks::zc_observer::ZcObserver;
 use crate::net::{Inbox, Outbox};
 use crate::plant::convert::perp;
 use nalgebra::{Matrix1, Matrix2x1, Rotation2, SVector, Vector1, Vector2};
+use std::sync::Arc;
 
 /// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
 pub const MIN_OBSERVABILITY: f64 = 1e-2;
 
+/// What every robot of a team holds identically: its copy of the algorithm's section and the
+/// constants derived from it. Kept once per run (an `Arc`), not once per robot: it is cold.
 #[derive(Debug, Clone)]
-pub struct FranchiAgent {
+pub struct FranchiShared {
     spec: FranchiSpec,
     dt_s: f64,
     delay: u64,
-    degree: u32,
     gains: PairGains,
+    /// The fits of d_ij (per pair), of J⁻¹ and of m⁻¹.
+    pair_lls: LlsGains,
+    lls: LlsGains,
+    /// The step of the centroid restart (the middle of the spin phase).
+    restart_k: u64,
+}
+
+impl FranchiShared {
+    /// # Panics
+    /// Never for a validated spec (validation checks 0 < k_f dt ≤ 1).
+    #[must_use]
+    pub fn new(spec: &FranchiSpec, dt_s: f64) -> Arc<Self> {
+        let e = &spec.estimator;
+        let x = &spec.excitation;
+        // Every fit burns in its filters first: the measurements are noisy.
+        let burned = |k_f: f64| {
+            let g = LlsGains::new(k_f, dt_s, 1.0, 0.0).expect("validated k_f dt");
+            g.with_burn_in(g.settling_samples())
+        };
+        let alpha = e.axis_gain;
+        Arc::new(Self {
+            spec: *spec,
+            dt_s,
+            delay: u64::from(e.delay_steps),
+            gains: PairGains {
+                alpha,
+                beta: alpha * alpha / (2.0 - alpha),
+                min_rel_speed_m_s: e.min_rel_speed_m_s,
+                warmup_steps: (e.warmup_s / dt_s).round() as u32,
+                spin_sign: x.spin_sign.signum(),
+                dt_s,
+            },
+            pair_lls: burned(e.pair_k_f),
+            lls: burned(e.lls_k_f),
+            restart_k: (0.5 * spec.phases.spin_s / dt_s).round() as u64,
+        })
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct FranchiAgent {
+    sh: Arc<FranchiShared>,
+    degree: u32,
     pairs: Vec<PairTracker>,
     /// Current step and its measurements.
     k: u64,
@@ -88,53 +134,21 @@ pub struct FranchiAgent {
     zc_at_s: Option<Vector2<f64>>,
     m_lls: ScalarLls<2>,
     m_inv: Option<f64>,
-    out: ProbeRow,
     idle_track_steps: u64,
+    /// The turn of the body from the step just acted to the next, applied to the centroid
+    /// estimate when the next step begins (so that the probes of the step see it unturned).
+    pending_turn: Option<f64>,
 }
 
 impl FranchiAgent {
-    /// # Panics
-    /// Never for a validated spec (validation checks 0 < k_f dt ≤ 1).
+    /// A robot built from its own context and the team's shared section.
     #[must_use]
-    pub fn new(ctx: &AgentContext, spec: &FranchiSpec) -> Self {
-        let e = &spec.estimator;
-        let x = &spec.excitation;
-        let dt = ctx.dt_s;
-        // Every fit burns in its filters first: the measurements are noisy.
-        let lls2 = || {
-            let f = ScalarLls::<2>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt");
-            let b = f.settling_samples();
-            f.with_burn_in(b)
-        };
-        let lls1 = || {
-            let f = ScalarLls::<1>::new(e.lls_k_f, dt, 1.0, 0.0).expect("validated k_f dt");
-            let b = f.settling_samples();
-            f.with_burn_in(b)
-        };
-        let alpha = e.axis_gain;
+    pub fn new(ctx: &AgentContext, sh: &Arc<FranchiShared>) -> Self {
+        let e = &sh.spec.estimator;
         let degree = ctx.neighbors.len() as u32;
         Self {
-            spec: *spec,
-            dt_s: dt,
-            delay: u64::from(e.delay_steps),
             degree,
-            gains: PairGains {
-                alpha,
-                beta: alpha * alpha / (2.0 - alpha),
-                min_rel_speed_m_s: e.min_rel_speed_m_s,
-                warmup_steps: (e.warmup_s / dt).round() as u32,
-                spin_sign: x.spin_sign.signum(),
-                dt_s: dt,
-            },
-            pairs: ctx
-                .neighbors
-                .iter()
-                .map(|&j| {
-                    let fit = ScalarLls::<1>::new(e.pair_k_f, dt, 1.0, 0.0).expect("validated");
-                    let b = fit.settling_samples();
-                    PairTracker::new(j, fit.with_burn_in(b))
-                })
-                .collect(),
+            pairs: ctx.neighbors.iter().map(|&j| PairTracker::new(j)).collect(),
             k: 0,
             v_now: Vector2::zeros(),
             f_prev: Vector2::zeros(),
@@ -150,7 +164,7 @@ impl FranchiAgent {
             dynamic: None,
             anchor: ctx.id == 0,
             omega: None,
-            omega_filter: AlphaBeta::new(e.omega_gain, dt),
+            omega_filter: AlphaBeta::new(e.omega_gain, sh.dt_s),
             omega_raw: None,
             omega_prev: None,
             s_done: None,
@@ -158,21 +172,22 @@ impl FranchiAgent {
             s_hat: None,
             omega_ref: None,
             torque_cmd: [(u64::MAX, 0.0); SLOTS],
-            j_lls: lls1(),
+            j_lls: ScalarLls::new(),
             j_inv: None,
             observer: ZcObserver::new(e.observer_k_e, [0.0, 0.0]),
             observer_steps: 0,
             zc_in_pair_frame: None,
             zc_at_s: None,
-            m_lls: lls2(),
+            m_lls: ScalarLls::new(),
             m_inv: None,
-            out: ProbeRow::default(),
             idle_track_steps: 0,
+            pending_turn: None,
+            sh: Arc::clone(sh),
         }
     }
 
     fn phase(&self, step: u64) -> (Phase, f64) {
-        Phase::at(&self.spec.phases, step as f64 * self.dt_s)
+        Phase::at(&self.sh.spec.phases, step as f64 * self.sh.dt_s)
     }
 
     fn mean(&self) -> SVector<f64, DYN> {
@@ -190,7 +205,7 @@ impl FranchiAgent {
         let fit = self.phase(s).0.is_identification();
         let (mut num, mut den, mut raw, mut count) = (0.0, 0.0, 0.0, 0usize);
         for p in &mut self.pairs {
-            p.process(s, &v, fit, &self.gains);
+            p.process(s, &v, fit, &self.sh.gains, &self.sh.pair_lls);
             if !p.was_excited() {
                 continue;
             }
@@ -225,7 +240,7 @@ impl FranchiAgent {
             omega: self.omega,
             rate: self.omega_filter.rate(),
             at: self.s_done,
-            dt_s: self.dt_s,
+            dt_s: self.sh.dt_s,
         }
     }
 
@@ -235,7 +250,7 @@ impl FranchiAgent {
 
     /// ω̂ extrapolated from step s_done to the current step.
     fn omega_now(&self) -> Option<f64> {
-        let ahead = (self.k - self.s_done?) as f64 * self.dt_s;
+        let ahead = (self.k - self.s_done?) as f64 * self.sh.dt_s;
         Some(self.omega? + self.omega_filter.rate() * ahead)
     }
 
@@ -259,8 +274,9 @@ impl FranchiAgent {
             (phase, ring_get(&self.torque_cmd, s), self.omega_raw)
         {
             // ω̇ = J⁻¹ τ, τ = k_z Σ‖z_i‖² the torque the team applied over [t_s, t_s+1).
-            self.j_lls.update(&Vector1::new(w_raw), &Matrix1::new(tau));
-            self.j_inv = self.j_lls.estimate().map(|t| t.x).filter(|t| *t > 0.0);
+            self.j_lls
+                .update(&self.sh.lls, &Vector1::new(w_raw), &Matrix1::new(tau));
+            self.j_inv = self.j_lls.estimate(&self.sh.lls).map(|t| t.x).filter(|t| *t > 0.0);
         }
         let (prev_phase, _) = self.phase(s.saturating_sub(1));
         let observing = matches!(prev_phase, Phase::Observe | Phase::Mass) && s >= 1;
@@ -278,7 +294,7 @@ impl FranchiAgent {
                     j_inv * (n * avg[2] + tau),
                 ];
                 self.observer
-                    .step_sampled(self.omega_prev.unwrap_or(w), w, u, self.dt_s);
+                    .step_sampled(self.omega_prev.unwrap_or(w), w, u, self.sh.dt_s);
                 self.observer_steps += 1;
             }
         }
@@ -301,8 +317,8 @@ impl FranchiAgent {
                 let z_i = Rotation2::new(self.turn(self.k, s)) * self.centroid.estimate();
                 let v_c = v - w * perp(&(z_i + zc));
                 let phi = Matrix2x1::new(n * avg[0], n * avg[1]);
-                self.m_lls.update(&v_c, &phi);
-                self.m_inv = self.m_lls.estimate().map(|t| t.x).filter(|t| *t > 0.0);
+                self.m_lls.update(&self.sh.lls, &v_c, &phi);
+                self.m_inv = self.m_lls.estimate(&self.sh.lls).map(|t| t.x).filter(|t| *t > 0.0);
             }
         }
     }
@@ -364,7 +380,7 @@ impl FranchiAgent {
 
     fn force(&mut self) -> Option<Vector2<f64>> {
         let (phase, t_in) = self.phase(self.k);
-        let x = self.spec.excitation;
+        let x = self.sh.spec.excitation;
         self.zero_sum_force = Vector2::zeros();
         self.common_force = Vector2::zeros();
         self.z_i_used = self.centroid.estimate();
@@ -396,14 +412,15 @@ impl FranchiAgent {
             }
             Phase::Track => {
                 let k = self.knowledge()?;
-                let f = tracking_force(&self.spec.control, &k);
-                self.common_force = k.mass_kg / k.n * references(&self.spec.control, &k).0;
+                let f = tracking_force(&self.sh.spec.control, &k);
+                self.common_force = k.mass_kg / k.n * references(&self.sh.spec.control, &k).0;
                 Some(f)
             }
         }
     }
 
-    fn fill_probes(&mut self) {
+    /// The probes of the step just acted.
+    fn probe_row(&self) -> ProbeRow {
         let (phase, _) = self.phase(self.k);
         let k = self.knowledge();
         let w = self.omega_now();
@@ -431,7 +448,7 @@ impl FranchiAgent {
         }
         let turn = self.s_done.map_or(0.0, |s| self.turn(s, self.k));
         let z_c = self.zc_at_s.map_or(nan2, |z| Rotation2::new(turn) * z);
-        self.out = ProbeRow {
+        ProbeRow {
             phase: phase as u8 as f64,
             omega: w.unwrap_or(f64::NAN),
             z_i: if kin { self.centroid.estimate() } else { nan2 },
@@ -445,7 +462,7 @@ impl FranchiAgent {
             n: self.n_hat.unwrap_or(f64::NAN),
             valid: f64::from(bits),
             zc_excitation: self.observer.excitation(),
-        };
+        }
     }
 }
 
@@ -454,7 +471,11 @@ impl Agent for FranchiAgent {
     const PROBES: &'static [ProbeSpec] = PROBES;
 
     fn sense(&mut self, local: &Local) {
-        self.k = (local.t_s / self.dt_s).round() as u64;
+        // The centroid estimate turns with the body from the last step to this one.
+        if let Some(turn) = self.pending_turn.take() {
+            self.centroid.rotate(turn);
+        }
+        self.k = local.step;
         self.v_now = local.v_contact_in_world;
         self.f_prev = local.f_applied_in_world;
         ring_put(&mut self.own_v, self.k, self.v_now);
@@ -498,22 +519,37 @@ impl Agent for FranchiAgent {
         out: &mut Outbox<'_, FranchiMsg>,
     ) {
         let turner = self.turner();
-        let turns = |a: u64, b: u64| turner.turn(a, b);
-        let mut centroid_in = Vec::with_capacity(self.pairs.len());
-        let mut totals_in = Vec::with_capacity(self.pairs.len());
+        let k = self.k;
+        // Every estimate that arrives is turned to now; the steps they refer to are the same
+        // for every neighbour (the round's send step, this robot's last processed step), so
+        // each rotation is computed once per round, not once per message.
+        let mut rotations: [(u64, Rotation2<f64>); 2] = [(u64::MAX, Rotation2::identity()); 2];
+        let mut to_now = |from: u64| -> Rotation2<f64> {
+            if let Some((_, r)) = rotations.iter().find(|(f, _)| *f == from) {
+                return *r;
+            }
+            let r = Rotation2::new(turner.turn(from, k));
+            rotations[usize::from(rotations[0].0 != u64::MAX)] = (from, r);
+            r
+        };
+        // One centroid iteration (Aragüés et al.) from the value before this round, and the
+        // push-sum totals taken as they arrive: nothing is buffered.
+        let x = self.centroid.estimate();
+        let mut next = x;
+        let dynamic = self.dynamic.as_mut().expect("sensed before exchanging");
         for (j, m) in inbox.iter() {
             let Ok(idx) = self.pairs.binary_search_by_key(&j, |p| p.neighbor) else {
                 continue;
             };
-            totals_in.push((
+            dynamic.receive_one(
                 idx,
-                PushSumTotals {
+                &PushSumTotals {
                     sigma: SVector::from(m.sigma),
                     tau: m.tau,
                 },
-            ));
+            );
             let pair = &mut self.pairs[idx];
-            let Some(sent) = step_of(m.step_lo, self.k) else {
+            let Some(sent) = step_of(m.step_lo, k) else {
                 continue;
             };
             for (h, v) in m.v_hist.iter().enumerate() {
@@ -526,40 +562,24 @@ impl Agent for FranchiAgent {
             }
             if let (Some(z), Some(_)) = (pair.z_ij(), self.s_done) {
                 // ẑ_ij is of step `pair.at`, x_j of step `sent`: turn both to now.
-                let now = |x: Vector2<f64>, from: u64| Rotation2::new(turns(from, self.k)) * x;
-                centroid_in.push((
-                    CentroidMsg {
-                        x: now(Vector2::from(m.centroid), sent).into(),
-                        degree: m.degree,
-                    },
-                    now(z, pair.at()),
-                ));
+                let x_j = to_now(sent) * Vector2::from(m.centroid);
+                let z_ij = to_now(pair.at()) * z;
+                next -= metropolis_weight(self.degree, m.degree) * (x - x_j - z_ij);
             }
         }
-        self.centroid.update(centroid_in);
-        let totals = self.dynamic.as_mut().map(|d| {
-            d.receive(totals_in);
-            d.share()
-        });
+        self.centroid.set(next);
+        let totals = dynamic.share();
         let mut v_hist = [[f64::NAN; 2]; HISTORY];
         for (h, slot) in v_hist.iter_mut().enumerate() {
-            if let Some(v) = self
-                .k
-                .checked_sub(h as u64)
-                .and_then(|s| ring_get(&self.own_v, s))
-            {
+            if let Some(v) = k.checked_sub(h as u64).and_then(|s| ring_get(&self.own_v, s)) {
                 *slot = v.into();
             }
         }
-        let totals = totals.unwrap_or(PushSumTotals {
-            sigma: SVector::zeros(),
-            tau: 0.0,
-        });
         out.broadcast(&FranchiMsg {
-            step_lo: self.k as u8,
+            step_lo: k as u8,
             v_hist,
             degree: self.degree,
-            centroid: self.centroid.estimate().into(),
+            centroid: next.into(),
             sigma: totals.sigma.into(),
             tau: totals.tau,
         });
@@ -570,30 +590,28 @@ impl Agent for FranchiAgent {
             let m = self.mean();
             ring_put(&mut self.force_avg, self.k - 1, [m[4], m[5], m[6]]);
         }
-        if let Some(s) = self.k.checked_sub(self.delay) {
+        if let Some(s) = self.k.checked_sub(self.sh.delay) {
             self.kinematics(s);
             if self.phase(s).0 >= Phase::Inertia {
                 self.freeze_geometry();
             }
             self.dynamics(s);
         }
-        let restart_k = (0.5 * self.spec.phases.spin_s / self.dt_s).round() as u64;
-        if self.k == restart_k {
+        if self.k == self.sh.restart_k {
             self.restart_centroid();
         }
         let f = self.force();
         if f.is_none() && self.phase(self.k).0 == Phase::Track {
             self.idle_track_steps += 1;
         }
-        self.fill_probes();
-        // Predict the centroid estimate to the next step, as the body turns.
-        let turn = self.turn(self.k, self.k + 1);
-        self.centroid.rotate(turn);
+        // Predict the centroid estimate to the next step, as the body turns (applied when the
+        // next step begins).
+        self.pending_turn = Some(self.turn(self.k, self.k + 1));
         f.map_or(Command::Idle, Command::Force)
     }
 
     fn probe(&self, out: &mut [f64]) {
-        self.out.write(out);
+        self.probe_row().write(out);
     }
 
     fn report(&self, out: &mut Vec<String>) {
@@ -605,7 +623,7 @@ impl Agent for FranchiAgent {
                 "the load never turned (every ‖ż_ij‖ < min_rel_speed_m_s = {}): ω, z_ij and z_i are \
                  not observable, and nothing after them can be estimated; give the load an initial \
                  spin (initial.twist) or raise excitation.spin_gain_n_s_m",
-                self.spec.estimator.min_rel_speed_m_s
+                self.sh.spec.estimator.min_rel_speed_m_s
             ));
         } else if reached >= Phase::Inertia && self.s_hat.is_none() {
             out.push(
@@ -659,3 +677,4 @@ impl Agent for FranchiAgent {
             + self.dynamic.as_ref().map_or(0, PushSum::heap_bytes)
     }
 }
+

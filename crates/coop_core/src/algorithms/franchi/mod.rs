@@ -18,7 +18,7 @@ pub mod probes;
 pub mod spec;
 mod timing;
 
-pub use agent::FranchiAgent;
+pub use agent::{FranchiAgent, FranchiShared};
 pub use ideal::FranchiIdealAgent;
 pub use spec::{
     FranchiControl, FranchiEstimator, FranchiExcitation, FranchiMode, FranchiPhases, FranchiSpec,

@@ -13,7 +13,7 @@
 //! ([`crate::blocks::filtered_lls`]) with y = u_ij and regressor ż_ij, and frozen when
 //! identification ends. Then ẑ_ij = d̂_ij u_ij.
 
-use crate::blocks::filtered_lls::ScalarLls;
+use crate::blocks::filtered_lls::{LlsGains, ScalarLls};
 use crate::ids::RobotId;
 use crate::plant::convert::perp;
 use nalgebra::{Matrix1, Vector1, Vector2};
@@ -61,7 +61,7 @@ pub struct PairTracker {
 
 impl PairTracker {
     #[must_use]
-    pub fn new(neighbor: RobotId, lls: ScalarLls<1>) -> Self {
+    pub fn new(neighbor: RobotId) -> Self {
         Self {
             neighbor,
             samples: [(u64::MAX, [0.0; 2]); SLOTS],
@@ -74,7 +74,7 @@ impl PairTracker {
             rel_vel: None,
             excited_steps: 0,
             above: 0,
-            lls,
+            lls: ScalarLls::new(),
             d_m: None,
             excluded: false,
         }
@@ -95,7 +95,14 @@ impl PairTracker {
 
     /// Processes step `s` with this robot's own velocity of that step. `fit` says whether the
     /// identification is still on (the sample then feeds the fit of d_ij).
-    pub fn process(&mut self, s: u64, v_own: &Vector2<f64>, fit: bool, g: &PairGains) {
+    pub fn process(
+        &mut self,
+        s: u64,
+        v_own: &Vector2<f64>,
+        fit: bool,
+        g: &PairGains,
+        lls: &LlsGains,
+    ) {
         let steps = if self.axis.is_some() {
             s.saturating_sub(self.at).max(1)
         } else {
@@ -172,8 +179,8 @@ impl PairTracker {
         if fit && self.excited_steps > g.warmup_steps {
             if let (Some(y), Some(t0), Some(t1)) = (prev_y, prev_t, tangential) {
                 self.lls
-                    .update(&Vector1::new(y), &Matrix1::new(0.5 * (t0 + t1)));
-                if let Some(theta) = self.lls.estimate() {
+                    .update(lls, &Vector1::new(y), &Matrix1::new(0.5 * (t0 + t1)));
+                if let Some(theta) = self.lls.estimate(lls) {
                     if theta.x > 0.0 {
                         self.d_m = Some(1.0 / theta.x);
                     }
@@ -255,8 +262,8 @@ mod tests {
     fn recovers_the_relative_position_from_velocities() {
         for dt in [0.01, 0.005] {
             let g = gains(dt);
-            let lls = ScalarLls::<1>::new(2.0, dt, 1.0, 0.0).unwrap();
-            let mut p = PairTracker::new(1, lls);
+            let lls = LlsGains::new(2.0, dt, 1.0, 0.0).unwrap();
+            let mut p = PairTracker::new(1);
             let r_i = Vector2::new(0.4, 0.1);
             let r_j = Vector2::new(-0.2, 0.3);
             let (mut th, mut w) = (0.3f64, 0.2f64);
@@ -265,7 +272,7 @@ mod tests {
                 let rot = Rotation2::new(th);
                 let v = |r: &Vector2<f64>| w * perp(&(rot * r));
                 p.store(k, v(&r_j).into());
-                p.process(k, &v(&r_i), true, &g);
+                p.process(k, &v(&r_i), true, &g, &lls);
                 if k > 2000 {
                     let z = rot * (r_i - r_j);
                     worst = worst.max((p.z_ij().unwrap() - z).norm());
