@@ -92,8 +92,19 @@ pub struct AgentContext {
 
 /// A robot's controller and estimator. The runtime calls, each control step:
 /// `sense` once, `exchange` once per communication round, `act` once, then `probe`.
+///
+/// What a robot keeps about each of its neighbours is its [`Agent::Edge`] state, one per
+/// neighbour in neighbour (id) order, handed to every call as `edges`. The runtime stores every
+/// robot's edges in one flat array in memory order, next to each other, so that a step sweeps
+/// agent and edge state sequentially instead of chasing one allocation per robot.
 pub trait Agent: Send {
     type Msg: Message;
+
+    /// Per-neighbour state (`()` for an agent that keeps none).
+    type Edge: Send + Sync;
+
+    /// The state this robot starts with about neighbour `neighbor`.
+    fn edge(&self, neighbor: RobotId) -> Self::Edge;
 
     /// The estimates this agent reports, in the order `probe` writes them.
     const PROBES: &'static [ProbeSpec];
@@ -109,27 +120,29 @@ pub trait Agent: Send {
     /// are defined by perfect knowledge say yes; a decentralized agent never does.
     const ORACLE: bool = false;
 
-    fn sense(&mut self, local: &Local);
+    fn sense(&mut self, edges: &mut [Self::Edge], local: &Local);
 
     fn exchange(
         &mut self,
+        edges: &mut [Self::Edge],
         round: u32,
         inbox: &Inbox<'_, Self::Msg>,
         out: &mut Outbox<'_, Self::Msg>,
     );
 
-    fn act(&mut self) -> Command;
+    fn act(&mut self, edges: &mut [Self::Edge]) -> Command;
 
     /// Writes the probes (total width = sum of the `probe_specs` widths) into `out`.
-    fn probe(&self, out: &mut [f64]);
+    fn probe(&self, edges: &[Self::Edge], out: &mut [f64]);
 
     /// Things the user must know about this agent's result (an estimate that never became
     /// valid, an observability condition that failed), appended once at the end of the run.
-    fn report(&self, _out: &mut Vec<String>) {}
+    fn report(&self, _edges: &[Self::Edge], _out: &mut Vec<String>) {}
 
-    /// Bytes of state this agent holds, heap included: the measure of per-robot memory.
-    fn state_bytes(&self) -> usize {
-        std::mem::size_of_val(self)
+    /// Bytes of state this robot holds, its edges and heap included: the measure of per-robot
+    /// memory.
+    fn state_bytes(&self, edges: &[Self::Edge]) -> usize {
+        std::mem::size_of_val(self) + std::mem::size_of_val(edges)
     }
 }
 

@@ -121,3 +121,33 @@ fn wire_roundtrip_changes_nothing() {
     let wired = run(s, &mut Silent).unwrap();
     assert_eq!(fingerprint(&plain), fingerprint(&wired));
 }
+
+/// Where the runtime stores robots (in id order, or in the graph's order) changes nothing: not
+/// for franchi under noise, loss, latency, a crash and a link failure, nor for consensus on a
+/// graph whose ids scatter neighbours, serial or parallel.
+#[test]
+fn memory_order_changes_nothing() {
+    use coop_core::net::{Crash, LinkFailure};
+    use coop_core::scenario::{Locality, Plan};
+    let mut franchi = common::franchi(20, 0.01, 3);
+    franchi.duration_s = 30.0;
+    franchi.channel.drop_prob = 0.05;
+    franchi.channel.crashes = vec![Crash { robot: 7, t_s: 25.0 }];
+    let (a, b) = (0, Plan::build(franchi.clone()).unwrap().graph.neighbors(0)[0]);
+    franchi.channel.link_failures = vec![LinkFailure { a, b, t0_s: 3.0, t1_s: 4.0 }];
+    let mut scattered = noisy_consensus(2, 3);
+    scattered.graph = GraphSpec::Circulant { offsets: vec![97] };
+    for base in [franchi, noisy_consensus(1, 2), scattered] {
+        let mut off = base.clone();
+        off.execution.locality = Locality::Off;
+        let mut graph = base;
+        graph.execution.locality = Locality::Graph;
+        assert!(!Plan::build(graph.clone()).unwrap().layout.is_identity());
+        let a = run(off, &mut Silent).unwrap();
+        let b = run(graph, &mut Silent).unwrap();
+        assert_eq!(fingerprint(&a), fingerprint(&b));
+        assert_eq!(a.net_totals, b.net_totals);
+        assert_eq!(a.state_bytes, b.state_bytes);
+        assert_eq!(a.warnings, b.warnings);
+    }
+}

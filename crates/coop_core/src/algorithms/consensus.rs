@@ -31,15 +31,18 @@ impl ConsensusAgent {
 
 impl Agent for ConsensusAgent {
     type Msg = ConsensusMsg;
+    type Edge = ();
+
+    fn edge(&self, _neighbor: crate::ids::RobotId) {}
     const PROBES: &'static [ProbeSpec] = &[ProbeSpec {
         name: "x",
         width: 1,
     }];
 
-    fn sense(&mut self, _local: &Local) {}
+    fn sense(&mut self, _edges: &mut [()], _local: &Local) {}
 
     fn exchange(
-        &mut self,
+        &mut self, _edges: &mut [()],
         _round: u32,
         inbox: &Inbox<'_, ConsensusMsg>,
         out: &mut Outbox<'_, ConsensusMsg>,
@@ -52,15 +55,15 @@ impl Agent for ConsensusAgent {
         out.broadcast(&self.avg.message());
     }
 
-    fn act(&mut self) -> Command {
+    fn act(&mut self, _edges: &mut [()]) -> Command {
         Command::Idle
     }
 
-    fn probe(&self, out: &mut [f64]) {
+    fn probe(&self, _edges: &[()], out: &mut [f64]) {
         out[0] = self.avg.value;
     }
 
-    fn state_bytes(&self) -> usize {
+    fn state_bytes(&self, _edges: &[()]) -> usize {
         std::mem::size_of_val(self) + self.arrived.capacity() * std::mem::size_of::<ConsensusMsg>()
     }
 }

@@ -21,6 +21,24 @@ pub struct PushSumTotals<const D: usize> {
     pub tau: f64,
 }
 
+/// What a robot keeps about one neighbour: the last totals it took from it (ρ_ji).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushSumLink<const D: usize> {
+    sigma: SVector<f64, D>,
+    tau: f64,
+}
+
+impl<const D: usize> Default for PushSumLink<D> {
+    fn default() -> Self {
+        Self {
+            sigma: SVector::zeros(),
+            tau: 0.0,
+        }
+    }
+}
+
+/// One robot's mass and running totals. What it keeps per neighbour ([`PushSumLink`]) is held
+/// by the caller, one per neighbour, so that a team's links can live in one flat array.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PushSum<const D: usize> {
     y: SVector<f64, D>,
@@ -28,21 +46,18 @@ pub struct PushSum<const D: usize> {
     r_prev: SVector<f64, D>,
     sigma: SVector<f64, D>,
     tau: f64,
-    /// Last totals received from each neighbour, by its index in the neighbour list.
-    rho: Vec<(SVector<f64, D>, f64)>,
 }
 
 impl<const D: usize> PushSum<D> {
     /// Starts with y = r(0), w = 1 and nothing offered or received yet.
     #[must_use]
-    pub fn new(r0: SVector<f64, D>, degree: usize) -> Self {
+    pub fn new(r0: SVector<f64, D>) -> Self {
         Self {
             y: r0,
             w: 1.0,
             r_prev: r0,
             sigma: SVector::zeros(),
             tau: 0.0,
-            rho: vec![(SVector::zeros(), 0.0); degree],
         }
     }
 
@@ -52,25 +67,17 @@ impl<const D: usize> PushSum<D> {
         self.y / self.w
     }
 
-    /// Takes in the totals that arrived (neighbour index, totals). Older totals than the last
-    /// one taken from that neighbour (a reordering) add nothing.
-    pub fn receive(&mut self, received: impl IntoIterator<Item = (usize, PushSumTotals<D>)>) {
-        for (j, t) in received {
-            self.receive_one(j, &t);
-        }
-    }
-
-    /// Takes in the totals of neighbour `j` (its index in the neighbour list).
+    /// Takes in the totals that arrived from the neighbour whose link is `link`: only what is
+    /// new since the last totals taken from it. Older totals (a reordering) add nothing.
     #[inline]
-    pub fn receive_one(&mut self, j: usize, t: &PushSumTotals<D>) {
-        let (rho_y, rho_w) = &mut self.rho[j];
-        if t.tau < *rho_w {
+    pub fn receive(&mut self, link: &mut PushSumLink<D>, t: &PushSumTotals<D>) {
+        if t.tau < link.tau {
             return;
         }
-        self.y += t.sigma - *rho_y;
-        self.w += t.tau - *rho_w;
-        *rho_y = t.sigma;
-        *rho_w = t.tau;
+        self.y += t.sigma - link.sigma;
+        self.w += t.tau - link.tau;
+        link.sigma = t.sigma;
+        link.tau = t.tau;
     }
 
     /// Injects the input's change since the last call (once per step).
@@ -79,9 +86,10 @@ impl<const D: usize> PushSum<D> {
         self.r_prev = *r;
     }
 
-    /// Keeps 1/(d + 1) of the mass, offers the rest, and returns the totals to broadcast.
-    pub fn share(&mut self) -> PushSumTotals<D> {
-        let k = 1.0 / (self.rho.len() as f64 + 1.0);
+    /// Keeps 1/(d + 1) of the mass (d = `degree`), offers the rest, and returns the totals to
+    /// broadcast.
+    pub fn share(&mut self, degree: usize) -> PushSumTotals<D> {
+        let k = 1.0 / (degree as f64 + 1.0);
         let (dy, dw) = (self.y * k, self.w * k);
         self.sigma += dy;
         self.tau += dw;
@@ -93,11 +101,6 @@ impl<const D: usize> PushSum<D> {
         }
     }
 
-    /// Bytes held on the heap (one entry per neighbour).
-    #[must_use]
-    pub fn heap_bytes(&self) -> usize {
-        self.rho.capacity() * std::mem::size_of::<(SVector<f64, D>, f64)>()
-    }
 }
 
 #[cfg(test)]
@@ -113,7 +116,10 @@ mod tests {
         let g = CommGraph::ring(n).unwrap();
         let r: Vec<f64> = (0..n).map(|i| f64::from(i * i)).collect();
         let mut ps: Vec<PushSum<1>> = (0..n)
-            .map(|i| PushSum::new(Vector1::new(r[i as usize]), g.degree(i)))
+            .map(|i| PushSum::new(Vector1::new(r[i as usize])))
+            .collect();
+        let mut links: Vec<Vec<PushSumLink<1>>> = (0..n)
+            .map(|i| vec![PushSumLink::default(); g.degree(i)])
             .collect();
         let mut rng = rng_for(5, Stream::AgentInit, 0);
         // in_flight[t] = messages (to, from-index, totals) delivered at round t.
@@ -121,15 +127,12 @@ mod tests {
             vec![Vec::new(); rounds + latency + 1];
         for t in 0..rounds {
             for (i, p) in ps.iter_mut().enumerate() {
-                let mine: Vec<_> = in_flight[t]
-                    .iter()
-                    .filter(|m| m.0 == i)
-                    .map(|m| (m.1, m.2))
-                    .collect();
-                p.receive(mine);
+                for m in in_flight[t].iter().filter(|m| m.0 == i) {
+                    p.receive(&mut links[i][m.1], &m.2);
+                }
             }
             for (i, p) in ps.iter_mut().enumerate() {
-                let totals = p.share();
+                let totals = p.share(g.degree(i as u32));
                 for &j in g.neighbors(i as u32) {
                     if rng.random::<f64>() >= drop {
                         let back = g

@@ -4,6 +4,7 @@
 //! unknown robots) and knows whether it is connected. Agents never see it: each is handed only
 //! its own neighbour list.
 
+pub mod ordering;
 mod spatial;
 
 use crate::error::GraphError;

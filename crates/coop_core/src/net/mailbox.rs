@@ -38,8 +38,14 @@ pub struct Inbox<'a, M> {
 
 impl<'a, M> Inbox<'a, M> {
     /// (sender, message) pairs, grouped by neighbour in id order, oldest first.
+    pub fn iter(&self) -> impl Iterator<Item = (RobotId, &'a M)> + use<'a, M> {
+        self.iter_indexed().map(|(_, from, m)| (from, m))
+    }
+
+    /// (slot, sender, message): the same, with the sender's index in this robot's neighbour
+    /// list (the index of its edge state), so that nothing has to be looked up.
     #[must_use]
-    pub fn iter(&self) -> InboxIter<'a, M> {
+    pub fn iter_indexed(&self) -> InboxIter<'a, M> {
         InboxIter {
             nb_id: self.nb_id,
             nb_pos: self.nb_pos,
@@ -48,7 +54,7 @@ impl<'a, M> Inbox<'a, M> {
             s: 0,
             j: 0,
             list: [].iter(),
-            list_from: 0,
+            list_from: (0, 0),
         }
     }
 
@@ -100,20 +106,20 @@ pub struct InboxIter<'a, M> {
     /// Next (neighbour slot, due arena) to look at.
     s: usize,
     j: usize,
-    /// Entries of a list-mode sender still to yield, and who sent them.
+    /// Entries of a list-mode sender still to yield, and its slot and id.
     list: std::slice::Iter<'a, Entry<M>>,
-    list_from: RobotId,
+    list_from: (usize, RobotId),
 }
 
 impl<'a, M> Iterator for InboxIter<'a, M> {
-    type Item = (RobotId, &'a M);
+    type Item = (usize, RobotId, &'a M);
 
     #[inline]
     fn next(&mut self) -> Option<Self::Item> {
         loop {
             for e in self.list.by_ref() {
                 if e.ok {
-                    return Some((self.list_from, &e.msg));
+                    return Some((self.list_from.0, self.list_from.1, &e.msg));
                 }
             }
             if self.s >= self.nb_pos.len() || self.due.count == 0 {
@@ -133,12 +139,12 @@ impl<'a, M> Iterator for InboxIter<'a, M> {
                 Mode::Broadcast => {
                     if a.broadcast_ok(k, out, self.rev[s]) {
                         let msg = out.msg.as_ref().expect("a broadcast record holds its message");
-                        return Some((self.nb_id[s], msg));
+                        return Some((s, self.nb_id[s], msg));
                     }
                 }
                 Mode::List => {
                     self.list = a.entries_on(k, out, self.rev[s]).iter();
-                    self.list_from = self.nb_id[s];
+                    self.list_from = (s, self.nb_id[s]);
                 }
             }
         }

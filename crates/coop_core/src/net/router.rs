@@ -328,7 +328,7 @@ fn low_bits(k: usize) -> u64 {
 
 /// The message layer of one run.
 pub struct Router<M> {
-    topo: Topology,
+    topo: std::sync::Arc<Topology>,
     faults: Faults,
     /// `latency + 1` arenas; round number c (the c-th round played) writes `ring[c % len]`.
     ring: Vec<Arena<M>>,
@@ -363,7 +363,7 @@ impl<M: Message> Router<M> {
         model: &ChannelModel,
         seed: u64,
     ) -> Result<Self, RouteError> {
-        let topo = Topology::new(graph, layout);
+        let topo = std::sync::Arc::new(Topology::new(graph, layout));
         let faults = Faults::new(model, &topo)?;
         let n = topo.n();
         let ring = (0..=faults.latency_rounds)
@@ -421,6 +421,12 @@ impl<M: Message> Router<M> {
     #[must_use]
     pub fn topology(&self) -> &Topology {
         &self.topo
+    }
+
+    /// The topology, shared (the loop walks it while the router plays a round).
+    #[must_use]
+    pub fn topology_shared(&self) -> std::sync::Arc<Topology> {
+        std::sync::Arc::clone(&self.topo)
     }
 
     /// Whether robot `id` is still running at time `t_s`.

@@ -97,6 +97,34 @@ impl Plan {
             steps,
             layout: Layout::identity(),
         })
+        .map(Self::with_locality)
+    }
+
+    /// Chooses where the runtime stores each robot (see [`Locality`]): the graph order when
+    /// asked, or, by default, when the team outgrows the caches and its numbering scatters
+    /// neighbours (the median neighbour more than 64 robots away in memory) and the graph order
+    /// brings them at least 8× closer.
+    fn with_locality(mut self) -> Self {
+        use crate::graph::ordering::{median_edge_span, reverse_cuthill_mckee};
+        const LARGE_TEAM: usize = 4096;
+        let mode = self.spec.execution.locality;
+        if mode == Locality::Off || (mode == Locality::Auto && self.n() < LARGE_TEAM) {
+            return self;
+        }
+        let identity = median_edge_span(&self.graph, |i| i as usize);
+        if mode == Locality::Auto && identity <= 64 {
+            return self;
+        }
+        let order = reverse_cuthill_mckee(&self.graph);
+        let mut pos = vec![0usize; order.len()];
+        for (p, &i) in order.iter().enumerate() {
+            pos[i as usize] = p;
+        }
+        let graph_order = median_edge_span(&self.graph, |i| pos[i as usize]);
+        if mode == Locality::Graph || graph_order * 8 <= identity {
+            self.layout = Layout::from_order(order).expect("a permutation");
+        }
+        self
     }
 
     #[must_use]

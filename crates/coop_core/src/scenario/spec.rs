@@ -301,6 +301,21 @@ pub struct ExecutionSpec {
     pub physics_substeps: u32,
     /// Send every message through its real wire encoding and back (slower; for checking).
     pub wire_roundtrip: bool,
+    /// Where robots are stored in memory (never changes results, only speed).
+    pub locality: Locality,
+}
+
+/// How the runtime orders robots in memory ([`crate::graph::ordering`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Locality {
+    /// The graph order when the team is large and its ids scatter neighbours in memory.
+    #[default]
+    Auto,
+    /// Robots stored in id order.
+    Off,
+    /// Always the graph order (reverse Cuthill–McKee).
+    Graph,
 }
 
 impl Default for ExecutionSpec {
@@ -311,6 +326,7 @@ impl Default for ExecutionSpec {
             physics: true,
             physics_substeps: 1,
             wire_roundtrip: false,
+            locality: Locality::Auto,
         }
     }
 }

@@ -14,7 +14,8 @@ use super::reports::collect_reports;
 use super::{Progress, RunOutput};
 use crate::agent::{Agent, Command, probe_width};
 use crate::error::CoreError;
-use crate::net::{Layout, NetCounters, Router};
+use crate::net::{Layout, NetCounters, Router, Topology};
+use std::sync::Arc;
 use crate::record::Recording;
 use crate::scenario::{NoiseSpec, Plan};
 use nalgebra::Vector2;
@@ -24,6 +25,7 @@ use rayon::prelude::*;
 /// What every robot's turn reads in one step.
 struct Step<'a, W> {
     world: &'a W,
+    topo: &'a Topology,
     k: u64,
     t_s: f64,
     noise: &'a NoiseSpec,
@@ -33,9 +35,12 @@ struct Step<'a, W> {
 }
 
 /// The mutable per-robot state of one unit of robots (positions `start..start + len`).
-struct UnitItem<'a, A> {
+struct UnitItem<'a, A: Agent> {
     start: usize,
     agents: &'a mut [A],
+    /// The unit's robots' edge states, in position-CSR order from edge index `edge_base`.
+    edges: &'a mut [A::Edge],
+    edge_base: usize,
     cmd: &'a mut [Command],
     v_meas: &'a mut [Vector2<f64>],
     /// Empty without sensor noise.
@@ -44,23 +49,37 @@ struct UnitItem<'a, A> {
     probes: &'a mut [f64],
 }
 
-fn split_units<'a, A>(
-    unit: usize,
+fn split_units<'a, A: Agent>(
+    topo: &Topology,
     width: usize,
     agents: &'a mut [A],
+    edges: &'a mut [A::Edge],
     io: &'a mut Io,
     probes: &'a mut [f64],
 ) -> Vec<UnitItem<'a, A>> {
+    let unit = topo.unit();
+    let n = agents.len();
     let mut rng = io.rng.chunks_mut(unit);
     let mut probe_rows = probes.chunks_mut((unit * width).max(1));
+    let mut edges_rest = edges;
     agents
         .chunks_mut(unit)
         .zip(io.cmd.chunks_mut(unit))
         .zip(io.v_meas.chunks_mut(unit))
         .enumerate()
-        .map(|(u, ((agents, cmd), v_meas))| UnitItem {
-            start: u * unit,
+        .map(|(u, ((agents, cmd), v_meas))| {
+            let start = u * unit;
+            let edge_base = topo.edges_of(start).start;
+            let edge_end = topo.edges_of((start + unit).min(n) - 1).end;
+            let (edges, rest) = std::mem::take(&mut edges_rest).split_at_mut(edge_end - edge_base);
+            edges_rest = rest;
+            (start, edge_base, edges, agents, cmd, v_meas)
+        })
+        .map(|(start, edge_base, edges, agents, cmd, v_meas)| UnitItem {
+            start,
             agents,
+            edges,
+            edge_base,
             cmd,
             v_meas,
             rng: rng.next().unwrap_or_default(),
@@ -74,6 +93,16 @@ fn split_units<'a, A>(
 }
 
 impl<A: Agent> UnitItem<'_, A> {
+    /// Robot `local`'s agent and its edge states.
+    #[inline]
+    fn robot(&mut self, topo: &Topology, local: usize) -> (&mut A, &mut [A::Edge]) {
+        let r = topo.edges_of(self.start + local);
+        (
+            &mut self.agents[local],
+            &mut self.edges[r.start - self.edge_base..r.end - self.edge_base],
+        )
+    }
+
     /// Robot `local` of the unit senses (alive) or is marked dead for the recorder.
     #[inline]
     fn sense<W: World>(&mut self, s: &Step<'_, W>, local: usize, alive: bool) {
@@ -93,18 +122,21 @@ impl<A: Agent> UnitItem<'_, A> {
             rng: self.rng.get_mut(local),
         };
         let reading = s.world.sense(self.start + local, s.k, s.t_s, io, s.noise);
-        self.agents[local].sense(&reading);
+        let (agent, edges) = self.robot(s.topo, local);
+        agent.sense(edges, &reading);
     }
 
     /// Robot `local` acts (zero force once crashed) and, on recorded steps, writes its probes.
     #[inline]
     fn act<W>(&mut self, s: &Step<'_, W>, local: usize, alive: bool) {
+        let r = s.topo.edges_of(self.start + local);
         let agent = &mut self.agents[local];
-        self.cmd[local] = if alive { agent.act() } else { Command::Idle };
+        let edges = &mut self.edges[r.start - self.edge_base..r.end - self.edge_base];
+        self.cmd[local] = if alive { agent.act(edges) } else { Command::Idle };
         if s.recorded && s.width > 0 {
             let row = &mut self.probes[local * s.width..(local + 1) * s.width];
             if alive {
-                agent.probe(row);
+                agent.probe(edges, row);
             } else {
                 row.fill(f64::NAN);
             }
@@ -153,6 +185,9 @@ pub(crate) struct Engine<A: Agent, W> {
     world: W,
     /// By position.
     agents: Vec<A>,
+    /// Every robot's edge states, in position-CSR order.
+    edges: Vec<A::Edge>,
+    topo: Arc<Topology>,
     router: Router<A::Msg>,
     io: Io,
     live: Liveness,
@@ -162,7 +197,6 @@ pub(crate) struct Engine<A: Agent, W> {
     gather: Gather,
     layout: Layout,
     width: usize,
-    unit: usize,
     parallel: bool,
     dt_s: f64,
     rounds: u32,
@@ -185,8 +219,14 @@ impl<A: Agent, W: World> Engine<A, W> {
             Router::with_layout(&plan.graph, layout.clone(), &spec.channel, spec.seed)?
                 .wire_roundtrip(spec.execution.wire_roundtrip);
         let width = probe_width::<A>(n);
+        let topo = router.topology_shared();
+        let edges = (0..n)
+            .flat_map(|p| topo.neighbor_ids(p).iter().map(move |&j| (p, j)))
+            .map(|(p, j)| agents[p].edge(j))
+            .collect();
         Ok(Self {
-            unit: router.unit_size(),
+            edges,
+            topo,
             io: Io::new(n, spec.seed, &spec.noise, &layout),
             live: Liveness::new(n, &spec.channel, &layout),
             rec: Recording::new(n, &spec.record, &A::probe_specs(n)),
@@ -237,9 +277,10 @@ impl<A: Agent, W: World> Engine<A, W> {
         let t_s = k as f64 * self.dt_s;
         self.live.advance(t_s);
         self.world.begin_step(&self.live.alive, A::ORACLE);
-        let (unit, width, parallel, rounds) = (self.unit, self.width, self.parallel, self.rounds);
+        let (width, parallel, rounds) = (self.width, self.parallel, self.rounds);
         let step = Step {
             world: &self.world,
+            topo: &self.topo,
             k,
             t_s,
             noise: &self.noise,
@@ -249,7 +290,14 @@ impl<A: Agent, W: World> Engine<A, W> {
         let recorded = step.recorded;
         let alive = &self.live.alive;
         if rounds == 0 {
-            let items = split_units(unit, width, &mut self.agents, &mut self.io, &mut self.probes);
+            let items = split_units(
+                step.topo,
+                width,
+                &mut self.agents,
+                &mut self.edges,
+                &mut self.io,
+                &mut self.probes,
+            );
             let body = |mut u: UnitItem<'_, A>| {
                 for local in 0..u.agents.len() {
                     let a = alive[u.start + local];
@@ -266,7 +314,14 @@ impl<A: Agent, W: World> Engine<A, W> {
         for r in 0..rounds {
             let g = k * u64::from(rounds) + u64::from(r);
             let (first, last) = (r == 0, r + 1 == rounds);
-            let items = split_units(unit, width, &mut self.agents, &mut self.io, &mut self.probes);
+            let items = split_units(
+                &self.topo,
+                width,
+                &mut self.agents,
+                &mut self.edges,
+                &mut self.io,
+                &mut self.probes,
+            );
             self.router.round(g, t_s, parallel, items, |rv, port, mut u| {
                 for local in 0..u.agents.len() {
                     let p = u.start + local;
@@ -274,8 +329,8 @@ impl<A: Agent, W: World> Engine<A, W> {
                     if first {
                         u.sense(&step, local, a);
                     }
-                    let agent = &mut u.agents[local];
-                    port.robot(rv, p, |inbox, out| agent.exchange(r, inbox, out));
+                    let (agent, edges) = u.robot(step.topo, local);
+                    port.robot(rv, p, |inbox, out| agent.exchange(edges, r, inbox, out));
                     if last {
                         u.act(&step, local, a);
                     }
@@ -299,10 +354,13 @@ impl<A: Agent, W: World> Engine<A, W> {
         Ok(())
     }
 
-    /// Agents in id order.
-    fn agents_by_id(&self) -> Vec<&A> {
+    /// Agents with their edge states, in id order.
+    fn agents_by_id(&self) -> Vec<(&A, &[A::Edge])> {
         (0..self.agents.len() as u32)
-            .map(|id| &self.agents[self.layout.pos_of(id)])
+            .map(|id| {
+                let p = self.layout.pos_of(id);
+                (&self.agents[p], &self.edges[self.topo.edges_of(p)])
+            })
             .collect()
     }
 
@@ -314,7 +372,8 @@ impl<A: Agent, W: World> Engine<A, W> {
         for id in 0..n {
             let p = self.layout.pos_of(id as u32);
             if self.live.alive[p] && self.width > 0 {
-                self.agents[p].probe(&mut out[id * self.width..(id + 1) * self.width]);
+                let edges = &self.edges[self.topo.edges_of(p)];
+                self.agents[p].probe(edges, &mut out[id * self.width..(id + 1) * self.width]);
             }
         }
         (A::probe_specs(n), out)
@@ -346,7 +405,7 @@ impl<A: Agent, W: World> Engine<A, W> {
         }
         let n = self.agents.len() as u32;
         let (total_mass_kg, total_inertia_kg_m2) = self.world.mass_properties();
-        let state_bytes = by_id.iter().map(|a| a.state_bytes()).collect();
+        let state_bytes = by_id.iter().map(|(a, e)| a.state_bytes(e)).collect();
         let runtime_bytes = self.runtime_bytes();
         RunOutput {
             net_totals: (0..n).map(|id| self.router.counters(id)).collect(),

@@ -4,12 +4,12 @@ use crate::agent::Agent;
 
 /// The agents' reports (`agents` in id order), each distinct message once with the robots
 /// that gave it.
-pub(crate) fn collect_reports<A: Agent>(agents: &[&A]) -> Vec<String> {
+pub(crate) fn collect_reports<A: Agent>(agents: &[(&A, &[A::Edge])]) -> Vec<String> {
     let mut by_msg: Vec<(String, Vec<usize>)> = Vec::new();
     let mut buf = Vec::new();
-    for (i, a) in agents.iter().enumerate() {
+    for (i, (a, edges)) in agents.iter().enumerate() {
         buf.clear();
-        a.report(&mut buf);
+        a.report(edges, &mut buf);
         for m in buf.drain(..) {
             match by_msg.iter_mut().find(|(k, _)| *k == m) {
                 Some((_, ids)) => ids.push(i),

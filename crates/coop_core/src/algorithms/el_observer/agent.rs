@@ -224,6 +224,9 @@ impl ElObserverAgent {
 
 impl Agent for ElObserverAgent {
     type Msg = ElObserverMsg;
+    type Edge = ();
+
+    fn edge(&self, _neighbor: crate::ids::RobotId) {}
     const PROBES: &'static [ProbeSpec] = &[];
 
     fn probe_specs(n: usize) -> Vec<ProbeSpec> {
@@ -232,7 +235,7 @@ impl Agent for ElObserverAgent {
 
     /// Reads the sensors and computes this step's kinematics once, for the exchange and the
     /// law alike.
-    fn sense(&mut self, local: &Local) {
+    fn sense(&mut self, _edges: &mut [()], local: &Local) {
         self.t_s = local.t_s;
         self.sense = local.arm;
         self.kin = local
@@ -245,7 +248,7 @@ impl Agent for ElObserverAgent {
 
     /// (15), (17)–(18): one consensus round on the reference estimate and the global state.
     fn exchange(
-        &mut self,
+        &mut self, _edges: &mut [()],
         round: u32,
         inbox: &Inbox<'_, ElObserverMsg>,
         out: &mut Outbox<'_, ElObserverMsg>,
@@ -337,7 +340,7 @@ impl Agent for ElObserverAgent {
     }
 
     /// (24)–(26) with (50), and (36)–(45) in the interaction case.
-    fn act(&mut self) -> Command {
+    fn act(&mut self, _edges: &mut [()]) -> Command {
         let Some(sense) = self.sense else {
             return Command::Idle;
         };
@@ -448,7 +451,7 @@ impl Agent for ElObserverAgent {
         Command::Generalized(u)
     }
 
-    fn probe(&self, out: &mut [f64]) {
+    fn probe(&self, _edges: &[()], out: &mut [f64]) {
         let n = self.cfg.n;
         let mut row = super::probes::ProbeRow::new(out, n);
         row.x(&self.x_meas);
@@ -461,7 +464,7 @@ impl Agent for ElObserverAgent {
         row.q_err(self.q_err_norm);
     }
 
-    fn report(&self, out: &mut Vec<String>) {
+    fn report(&self, _edges: &[()], out: &mut Vec<String>) {
         if self.singular_steps > 0 {
             out.push(format!(
                 "at {} step(s) the arm's Jacobian was singular (J Jᵀ not invertible): the robot applied no torque there",
@@ -470,7 +473,7 @@ impl Agent for ElObserverAgent {
         }
     }
 
-    fn state_bytes(&self) -> usize {
+    fn state_bytes(&self, _edges: &[()]) -> usize {
         std::mem::size_of_val(self)
             + 8 * (self.x_hat.capacity()
                 + self.x_hat_dot.capacity()

@@ -20,10 +20,11 @@ use super::probes::{PROBES, ProbeRow, valid};
 use super::spec::FranchiSpec;
 use super::timing::{AlphaBeta, Turner, ring_get, ring_put};
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
+use crate::ids::RobotId;
 use crate::blocks::centroid::CentroidEstimator;
 use crate::blocks::consensus::metropolis_weight;
 use crate::blocks::filtered_lls::{LlsGains, ScalarLls};
-use crate::blocks::push_sum::{PushSum, PushSumTotals};
+use crate::blocks::push_sum::{PushSum, PushSumLink, PushSumTotals};
 use crate::blocks::zc_observer::ZcObserver;
 use crate::net::{Inbox, Outbox};
 use crate::plant::convert::perp;
@@ -80,15 +81,25 @@ impl FranchiShared {
     }
 }
 
+/// What a robot keeps about one neighbour: z_ij's tracker and the push-sum totals it last took
+/// from that neighbour.
+#[derive(Debug, Clone)]
+pub struct FranchiEdge {
+    pair: PairTracker,
+    link: PushSumLink<DYN>,
+}
+
+fn pairs(edges: &[FranchiEdge]) -> impl Iterator<Item = &PairTracker> {
+    edges.iter().map(|e| &e.pair)
+}
+
 #[derive(Debug, Clone)]
 pub struct FranchiAgent {
     sh: Arc<FranchiShared>,
     degree: u32,
-    pairs: Vec<PairTracker>,
     /// Current step and its measurements.
     k: u64,
     v_now: Vector2<f64>,
-    f_prev: Vector2<f64>,
     /// Of the force commanded last step: its zero-sum part c ẑ_i^⊥ (whose team sums are known:
     /// Σ c ẑ_i^⊥ = 0 and Σ ẑ_i^⊥ᵀ c ẑ_i^⊥ = c Σ‖ẑ_i‖², the torque in `torque_cmd`), and the
     /// ẑ_i it used.
@@ -100,7 +111,6 @@ pub struct FranchiAgent {
     own_v: [(u64, Vector2<f64>); SLOTS],
     /// Team averages of step k's inputs, as they stood after each step's rounds.
     force_avg: [(u64, [f64; 3]); SLOTS],
-    r: SVector<f64, DYN>,
     centroid: CentroidEstimator,
     /// Whether the pairs without a length were dropped (once, when the spin phase ends).
     pairs_fixed: bool,
@@ -148,16 +158,13 @@ impl FranchiAgent {
         let degree = ctx.neighbors.len() as u32;
         Self {
             degree,
-            pairs: ctx.neighbors.iter().map(|&j| PairTracker::new(j)).collect(),
             k: 0,
             v_now: Vector2::zeros(),
-            f_prev: Vector2::zeros(),
             zero_sum_force: Vector2::zeros(),
             common_force: Vector2::zeros(),
             z_i_used: Vector2::zeros(),
             own_v: [(u64::MAX, Vector2::zeros()); SLOTS],
             force_avg: [(u64::MAX, [0.0; 3]); SLOTS],
-            r: SVector::zeros(),
             centroid: CentroidEstimator::new(degree),
             centroid_epoch: 0,
             pairs_fixed: false,
@@ -191,20 +198,22 @@ impl FranchiAgent {
     }
 
     fn mean(&self) -> SVector<f64, DYN> {
-        self.dynamic.as_ref().map_or(self.r, PushSum::estimate)
+        self.dynamic
+            .as_ref()
+            .map_or_else(SVector::zeros, PushSum::estimate)
     }
 
     /// Kinematics of step s: every pair, then the slides' ω = z_ij^⊥ᵀ ż_ij / ‖z_ij‖² combined
     /// over the pairs by least squares, ω̂(s) = Σ_j z_ij^⊥ᵀ ż_ij / Σ_j ‖z_ij‖² (longer baselines
     /// weigh more: they measure ω more precisely); before any d̂_ij is known, the mean of the
     /// pairs' axis rates.
-    fn kinematics(&mut self, s: u64) {
+    fn kinematics(&mut self, edges: &mut [FranchiEdge], s: u64) {
         let Some(v) = ring_get(&self.own_v, s) else {
             return;
         };
         let fit = self.phase(s).0.is_identification();
         let (mut num, mut den, mut raw, mut count) = (0.0, 0.0, 0.0, 0usize);
-        for p in &mut self.pairs {
+        for p in edges.iter_mut().map(|e| &mut e.pair) {
             p.process(s, &v, fit, &self.sh.gains, &self.sh.pair_lls);
             if !p.was_excited() {
                 continue;
@@ -256,16 +265,16 @@ impl FranchiAgent {
 
     /// z_C at step s: the observer while identifying; afterwards the frozen body-frame value
     /// carried by the first pair's axis (z_C turns with the body exactly as z_ij does).
-    fn z_c(&self) -> Option<Vector2<f64>> {
+    fn z_c(&self, edges: &[FranchiEdge]) -> Option<Vector2<f64>> {
         if let Some((a, c)) = self.zc_in_pair_frame {
-            let u = self.pairs.iter().find_map(PairTracker::z_ij)?.normalize();
+            let u = pairs(edges).find_map(PairTracker::z_ij)?.normalize();
             return Some(a * u + c * perp(&u));
         }
         (self.observer_steps > 0).then(|| Vector2::from(self.observer.z_c()))
     }
 
     /// The dynamic part at step s: J⁻¹, z_C, m⁻¹.
-    fn dynamics(&mut self, s: u64) {
+    fn dynamics(&mut self, edges: &[FranchiEdge], s: u64) {
         let (phase, _) = self.phase(s);
         let Some(w) = self.omega else {
             return;
@@ -299,13 +308,13 @@ impl FranchiAgent {
             }
         }
         if phase == Phase::Track && self.zc_in_pair_frame.is_none() && self.observer_steps > 0 {
-            if let Some(u) = self.pairs.iter().find_map(PairTracker::z_ij) {
+            if let Some(u) = pairs(edges).find_map(PairTracker::z_ij) {
                 let u = u.normalize();
                 let z = Vector2::from(self.observer.z_c());
                 self.zc_in_pair_frame = Some((z.dot(&u), perp(&u).dot(&z)));
             }
         }
-        self.zc_at_s = self.z_c();
+        self.zc_at_s = self.z_c(edges);
         if phase == Phase::Mass {
             if let (Some(n), Some(avg), Some(zc), Some(v)) = (
                 self.n_hat,
@@ -324,14 +333,14 @@ impl FranchiAgent {
     }
 
     /// Freezes n̂ and Σ‖ẑ_i‖² when the spin phase ends (both are constants).
-    fn freeze_geometry(&mut self) {
+    fn freeze_geometry(&mut self, edges: &mut [FranchiEdge]) {
         if !self.pairs_fixed {
             // A pair whose relative velocity never carried a direction (a short baseline on a
             // slow spin, or below the noise gate) is dropped for good. Both ends see the same
             // ż_ij = −ż_ji, so both drop it at this same step: the centroid iteration stays
             // symmetric on the remaining edges.
             self.pairs_fixed = true;
-            for p in &mut self.pairs {
+            for p in edges.iter_mut().map(|e| &mut e.pair) {
                 if p.d_m().is_none() {
                     p.exclude();
                 }
@@ -342,7 +351,7 @@ impl FranchiAgent {
         }
         let mean = self.mean();
         let c = mean[7];
-        if c > 0.0 && self.pairs.iter().any(|p| p.z_ij().is_some()) {
+        if c > 0.0 && pairs(edges).any(|p| p.z_ij().is_some()) {
             let n = 1.0 / c;
             self.n_hat = Some(n);
             self.s_hat = Some(n * mean[3]);
@@ -420,17 +429,14 @@ impl FranchiAgent {
     }
 
     /// The probes of the step just acted.
-    fn probe_row(&self) -> ProbeRow {
+    fn probe_row(&self, edges: &[FranchiEdge]) -> ProbeRow {
         let (phase, _) = self.phase(self.k);
         let k = self.knowledge();
         let w = self.omega_now();
         let nan2 = Vector2::repeat(f64::NAN);
         let kin = w.is_some()
-            && self.pairs.iter().any(|p| p.z_ij().is_some())
-            && self
-                .pairs
-                .iter()
-                .all(|p| p.d_m().is_some() || p.is_excluded());
+            && pairs(edges).any(|p| p.z_ij().is_some())
+            && pairs(edges).all(|p| p.d_m().is_some() || p.is_excluded());
         let obs =
             self.observer.excitation() >= MIN_OBSERVABILITY || self.zc_in_pair_frame.is_some();
         let mut bits = 0u32;
@@ -468,16 +474,23 @@ impl FranchiAgent {
 
 impl Agent for FranchiAgent {
     type Msg = FranchiMsg;
+    type Edge = FranchiEdge;
     const PROBES: &'static [ProbeSpec] = PROBES;
 
-    fn sense(&mut self, local: &Local) {
+    fn edge(&self, neighbor: RobotId) -> FranchiEdge {
+        FranchiEdge {
+            pair: PairTracker::new(neighbor),
+            link: PushSumLink::default(),
+        }
+    }
+
+    fn sense(&mut self, _edges: &mut [FranchiEdge], local: &Local) {
         // The centroid estimate turns with the body from the last step to this one.
         if let Some(turn) = self.pending_turn.take() {
             self.centroid.rotate(turn);
         }
         self.k = local.step;
         self.v_now = local.v_contact_in_world;
-        self.f_prev = local.f_applied_in_world;
         ring_put(&mut self.own_v, self.k, self.v_now);
         let mean = self.mean();
         let v_rel = self.v_now - Vector2::new(mean[0], mean[1]);
@@ -486,8 +499,8 @@ impl Agent for FranchiAgent {
         // step's command adds nothing to f_mean and a known torque to η (added back in use).
         // Under the identification laws every robot's remainder is then the same, so the
         // dynamic consensus has nothing to lag behind.
-        let f_rest = self.f_prev - self.zero_sum_force;
-        self.r = SVector::from([
+        let f_rest = local.f_applied_in_world - self.zero_sum_force;
+        let r = SVector::from([
             self.v_now.x,
             self.v_now.y,
             if self.dynamic.is_some() {
@@ -507,13 +520,14 @@ impl Agent for FranchiAgent {
             if self.anchor { 1.0 } else { 0.0 },
         ]);
         match self.dynamic.as_mut() {
-            None => self.dynamic = Some(PushSum::new(self.r, self.pairs.len())),
-            Some(d) => d.input(&self.r),
+            None => self.dynamic = Some(PushSum::new(r)),
+            Some(d) => d.input(&r),
         }
     }
 
     fn exchange(
         &mut self,
+        edges: &mut [FranchiEdge],
         _round: u32,
         inbox: &Inbox<'_, FranchiMsg>,
         out: &mut Outbox<'_, FranchiMsg>,
@@ -537,18 +551,16 @@ impl Agent for FranchiAgent {
         let x = self.centroid.estimate();
         let mut next = x;
         let dynamic = self.dynamic.as_mut().expect("sensed before exchanging");
-        for (j, m) in inbox.iter() {
-            let Ok(idx) = self.pairs.binary_search_by_key(&j, |p| p.neighbor) else {
-                continue;
-            };
-            dynamic.receive_one(
-                idx,
+        for (slot, _, m) in inbox.iter_indexed() {
+            let edge = &mut edges[slot];
+            dynamic.receive(
+                &mut edge.link,
                 &PushSumTotals {
                     sigma: SVector::from(m.sigma),
                     tau: m.tau,
                 },
             );
-            let pair = &mut self.pairs[idx];
+            let pair = &mut edge.pair;
             let Some(sent) = step_of(m.step_lo, k) else {
                 continue;
             };
@@ -568,7 +580,7 @@ impl Agent for FranchiAgent {
             }
         }
         self.centroid.set(next);
-        let totals = dynamic.share();
+        let totals = dynamic.share(edges.len());
         let mut v_hist = [[f64::NAN; 2]; HISTORY];
         for (h, slot) in v_hist.iter_mut().enumerate() {
             if let Some(v) = k.checked_sub(h as u64).and_then(|s| ring_get(&self.own_v, s)) {
@@ -585,17 +597,17 @@ impl Agent for FranchiAgent {
         });
     }
 
-    fn act(&mut self) -> Command {
+    fn act(&mut self, edges: &mut [FranchiEdge]) -> Command {
         if self.k >= 1 {
             let m = self.mean();
             ring_put(&mut self.force_avg, self.k - 1, [m[4], m[5], m[6]]);
         }
         if let Some(s) = self.k.checked_sub(self.sh.delay) {
-            self.kinematics(s);
+            self.kinematics(edges, s);
             if self.phase(s).0 >= Phase::Inertia {
-                self.freeze_geometry();
+                self.freeze_geometry(edges);
             }
-            self.dynamics(s);
+            self.dynamics(edges, s);
         }
         if self.k == self.sh.restart_k {
             self.restart_centroid();
@@ -610,15 +622,15 @@ impl Agent for FranchiAgent {
         f.map_or(Command::Idle, Command::Force)
     }
 
-    fn probe(&self, out: &mut [f64]) {
-        self.probe_row().write(out);
+    fn probe(&self, edges: &[FranchiEdge], out: &mut [f64]) {
+        self.probe_row(edges).write(out);
     }
 
-    fn report(&self, out: &mut Vec<String>) {
+    fn report(&self, edges: &[FranchiEdge], out: &mut Vec<String>) {
         // A phase's estimate is judged only once that phase is over: a run that ends early is
         // warned about by the scenario check instead.
         let reached = self.phase(self.k).0;
-        if reached >= Phase::Inertia && self.pairs.iter().all(|p| !p.was_excited()) {
+        if reached >= Phase::Inertia && pairs(edges).all(|p| !p.was_excited()) {
             out.push(format!(
                 "the load never turned (every ‖ż_ij‖ < min_rel_speed_m_s = {}): ω, z_ij and z_i are \
                  not observable, and nothing after them can be estimated; give the load an initial \
@@ -656,9 +668,7 @@ impl Agent for FranchiAgent {
                 self.idle_track_steps
             ));
         }
-        let dropped: Vec<String> = self
-            .pairs
-            .iter()
+        let dropped: Vec<String> = pairs(edges)
             .filter(|p| p.is_excluded())
             .map(|p| p.neighbor.to_string())
             .collect();
@@ -670,11 +680,4 @@ impl Agent for FranchiAgent {
             ));
         }
     }
-
-    fn state_bytes(&self) -> usize {
-        std::mem::size_of_val(self)
-            + self.pairs.capacity() * std::mem::size_of::<PairTracker>()
-            + self.dynamic.as_ref().map_or(0, PushSum::heap_bytes)
-    }
 }
-

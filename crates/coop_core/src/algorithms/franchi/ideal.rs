@@ -49,17 +49,20 @@ fn knowledge(o: &Oracle) -> Knowledge {
 
 impl Agent for FranchiIdealAgent {
     type Msg = ();
+    type Edge = ();
+
+    fn edge(&self, _neighbor: crate::ids::RobotId) {}
     const PROBES: &'static [ProbeSpec] = PROBES;
     const ORACLE: bool = true;
 
-    fn sense(&mut self, local: &Local) {
+    fn sense(&mut self, _edges: &mut [()], local: &Local) {
         self.t_s = local.t_s;
         self.truth = local.oracle;
     }
 
-    fn exchange(&mut self, _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
+    fn exchange(&mut self, _edges: &mut [()], _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
 
-    fn act(&mut self) -> Command {
+    fn act(&mut self, _edges: &mut [()]) -> Command {
         let Some(o) = self.truth else {
             return Command::Idle;
         };
@@ -100,7 +103,7 @@ impl Agent for FranchiIdealAgent {
         Command::Force(f)
     }
 
-    fn probe(&self, out: &mut [f64]) {
+    fn probe(&self, _edges: &[()], out: &mut [f64]) {
         self.out.write(out);
     }
 }

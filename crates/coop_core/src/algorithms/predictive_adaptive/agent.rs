@@ -149,13 +149,16 @@ impl PredictiveAdaptiveAgent {
 
 impl Agent for PredictiveAdaptiveAgent {
     type Msg = PredictiveAdaptiveMsg;
+    type Edge = ();
+
+    fn edge(&self, _neighbor: crate::ids::RobotId) {}
     const PROBES: &'static [ProbeSpec] = &[];
 
     fn probe_specs(n: usize) -> Vec<ProbeSpec> {
         super::probes::specs(n)
     }
 
-    fn sense(&mut self, local: &Local) {
+    fn sense(&mut self, _edges: &mut [()], local: &Local) {
         self.t_s = local.t_s;
         self.step = (local.t_s / self.dt_s).round() as u64;
         self.sensed = false;
@@ -173,7 +176,7 @@ impl Agent for PredictiveAdaptiveAgent {
     }
 
     fn exchange(
-        &mut self,
+        &mut self, _edges: &mut [()],
         round: u32,
         inbox: &Inbox<'_, PredictiveAdaptiveMsg>,
         out: &mut Outbox<'_, PredictiveAdaptiveMsg>,
@@ -218,7 +221,7 @@ impl Agent for PredictiveAdaptiveAgent {
         }
     }
 
-    fn act(&mut self) -> Command {
+    fn act(&mut self, _edges: &mut [()]) -> Command {
         if !self.sensed {
             return Command::Idle;
         }
@@ -238,7 +241,7 @@ impl Agent for PredictiveAdaptiveAgent {
         Command::Generalized(self.robot.torque(&a.accel, &a.wrench))
     }
 
-    fn probe(&self, out: &mut [f64]) {
+    fn probe(&self, _edges: &[()], out: &mut [f64]) {
         let n = super::probes::team_size(out.len());
         let mut row = super::probes::ProbeRow::new(out, n);
         let pi = self.robot.pi_hat();
@@ -262,7 +265,7 @@ impl Agent for PredictiveAdaptiveAgent {
         }
     }
 
-    fn report(&self, out: &mut Vec<String>) {
+    fn report(&self, _edges: &[()], out: &mut Vec<String>) {
         if self.robot.rejected > 0 {
             out.push(format!(
                 "{} least-squares updates of the arm parameters were refused: they would have left \
@@ -314,7 +317,7 @@ impl Agent for PredictiveAdaptiveAgent {
         }
     }
 
-    fn state_bytes(&self) -> usize {
+    fn state_bytes(&self, _edges: &[()]) -> usize {
         let robot = {
             let dof = self.robot.q.len();
             let np = self.robot.pi_hat().len();

@@ -57,6 +57,9 @@ impl TransportPiAgent {
 impl Agent for TransportPiAgent {
     /// No communication at all: the paper's point.
     type Msg = ();
+    type Edge = ();
+
+    fn edge(&self, _neighbor: crate::ids::RobotId) {}
     const PROBES: &'static [ProbeSpec] = &[
         ProbeSpec {
             name: "v_meas",
@@ -68,19 +71,19 @@ impl Agent for TransportPiAgent {
         },
     ];
 
-    fn sense(&mut self, local: &Local) {
+    fn sense(&mut self, _edges: &mut [()], local: &Local) {
         self.v_meas_in_world = local.v_contact_in_world;
     }
 
-    fn exchange(&mut self, _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
+    fn exchange(&mut self, _edges: &mut [()], _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
 
-    fn act(&mut self) -> Command {
+    fn act(&mut self, _edges: &mut [()]) -> Command {
         let e = Vector2::from(self.gains.v_des_m_s) - self.v_meas_in_world;
         self.integral_m += e * self.dt_s;
         Command::Force(Self::control_law(&self.gains, &e, &self.integral_m))
     }
 
-    fn probe(&self, out: &mut [f64]) {
+    fn probe(&self, _edges: &[()], out: &mut [f64]) {
         out[0] = self.v_meas_in_world.x;
         out[1] = self.v_meas_in_world.y;
         out[2] = self.integral_m.x;
