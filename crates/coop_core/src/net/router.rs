@@ -728,6 +728,36 @@ impl<M: Message> Router<M> {
             .sum()
     }
 
+    /// What a router for `n` robots and `directed_edges` edges will hold, before building it
+    /// (the same parts as [`Router::heap_bytes`]; list-mode messages not counted): for the
+    /// run's memory estimate.
+    #[must_use]
+    pub fn bytes_for(
+        n: usize,
+        directed_edges: usize,
+        permuted: bool,
+        model: &ChannelModel,
+        roundtrip: bool,
+    ) -> u64 {
+        let (n, e) = (n as u64, directed_edges as u64);
+        let topology = 4 * (n + 1) + 8 * e + if permuted { 4 * e + 8 * n } else { 0 };
+        let arenas = (u64::from(model.latency_rounds) + 1)
+            * (n * std::mem::size_of::<Out<M>>() as u64 + n / 8 * 64);
+        let streams = if model.drop_prob > 0.0 {
+            n * std::mem::size_of::<ChaCha8Rng>() as u64
+        } else {
+            0
+        };
+        let seq = if roundtrip { 8 * e } else { 0 };
+        topology
+            + arenas
+            + n * std::mem::size_of::<NetCounters>() as u64
+            + streams
+            + seq
+            + if model.crashes.is_empty() { 0 } else { 8 * n }
+            + 24 * model.link_failures.len() as u64
+    }
+
     /// Bytes the router holds for its whole team: topology, arenas, counters, streams.
     #[must_use]
     pub fn heap_bytes(&self) -> usize {

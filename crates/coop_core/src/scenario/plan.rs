@@ -98,6 +98,10 @@ impl Plan {
             layout: Layout::identity(),
         })
         .map(Self::with_locality)
+        .and_then(|plan| {
+            crate::sim::memory::check(&plan)?;
+            Ok(plan)
+        })
     }
 
     /// Chooses where the runtime stores each robot (see [`Locality`]): the graph order when

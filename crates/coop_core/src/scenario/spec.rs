@@ -303,6 +303,9 @@ pub struct ExecutionSpec {
     pub wire_roundtrip: bool,
     /// Where robots are stored in memory (never changes results, only speed).
     pub locality: Locality,
+    /// Refuse a run whose estimated memory exceeds this (bytes); it is refused anyway above
+    /// what the machine has available.
+    pub max_memory_bytes: Option<u64>,
 }
 
 /// How the runtime orders robots in memory ([`crate::graph::ordering`]).
@@ -327,6 +330,7 @@ impl Default for ExecutionSpec {
             physics_substeps: 1,
             wire_roundtrip: false,
             locality: Locality::Auto,
+            max_memory_bytes: None,
         }
     }
 }

@@ -454,13 +454,12 @@ fn validate_channel(s: &ScenarioSpec, n: u32) -> R {
     Ok(())
 }
 
-fn validate_record(s: &ScenarioSpec) -> R {
+/// The recording's size: (samples, bytes per sample, total bytes).
+#[must_use]
+pub fn recording_bytes(s: &ScenarioSpec) -> (u64, u64, u64) {
     let r = &s.record;
-    if r.every < 1 {
-        return err("record.every", "must be ≥ 1");
-    }
     let steps = (s.duration_s / s.dt_s).round() as u64;
-    let samples = 1 + steps / u64::from(r.every);
+    let samples = 1 + steps / u64::from(r.every.max(1));
     let n = s.robots.len() as u64;
     let probe_width = crate::algorithms::probe_width(&s.algorithm, n as usize) as u64;
     let arms = s.robots.iter().any(|r| r.arm.is_some());
@@ -479,7 +478,15 @@ fn validate_record(s: &ScenarioSpec) -> R {
             Channel::Arms => 2 * crate::record::ARM_POINTS as u64 * n,
         };
     }
-    let total = samples.saturating_mul(per_sample);
+    (samples, per_sample, samples.saturating_mul(per_sample))
+}
+
+fn validate_record(s: &ScenarioSpec) -> R {
+    let r = &s.record;
+    if r.every < 1 {
+        return err("record.every", "must be ≥ 1");
+    }
+    let (samples, per_sample, total) = recording_bytes(s);
     if total > r.max_bytes {
         return err(
             "record",

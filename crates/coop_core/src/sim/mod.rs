@@ -9,6 +9,7 @@
 mod arm_world;
 mod engine;
 mod io;
+pub mod memory;
 mod payload_world;
 mod reports;
 

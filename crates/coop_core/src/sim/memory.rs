@@ -1,0 +1,197 @@
+//! What a run will hold in memory, estimated from its plan before anything is allocated, and
+//! what this machine can give it: a run that would not fit is refused with a
+//! [`ScenarioError`] naming `robots`, instead of aborting in an allocation half-way through
+//! set-up (a failed allocation in Rust aborts the process, Python with it).
+//!
+//! The estimate adds the parts the runtime allocates by team size — agents and their edge
+//! states (type sizes, plus what an algorithm keeps on the heap per robot), the message arenas
+//! (`latency + 1` rounds of one record per robot), counters, topology, I/O, noise streams,
+//! probes and the recording — to what the plan itself holds, with a margin. What the machine
+//! has is the least of the memory the kernel says is available, the cgroup's limit less its
+//! usage, and the address-space limit (`ulimit -v`) less what the process has mapped.
+
+use crate::agent::Agent;
+use crate::algorithms::consensus::ConsensusAgent;
+use crate::algorithms::el_observer::ElObserverAgent;
+use crate::algorithms::franchi::{FranchiAgent, FranchiIdealAgent, FranchiMode};
+use crate::algorithms::predictive_adaptive::PredictiveAdaptiveAgent;
+use crate::algorithms::transport_pi::TransportPiAgent;
+use crate::error::ScenarioError;
+use crate::net::Router;
+use crate::scenario::{AlgorithmSpec, Plan, RobotSpec, recording_bytes};
+
+/// The estimate of one run, by part (bytes).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    pub parts: Vec<(&'static str, u64)>,
+}
+
+impl MemoryEstimate {
+    #[must_use]
+    pub fn total(&self) -> u64 {
+        self.parts.iter().map(|(_, b)| b).sum()
+    }
+}
+
+fn gib(b: u64) -> f64 {
+    b as f64 / (1u64 << 30) as f64
+}
+
+/// The parts of a run of agent type `A`, which keeps `heap_per_robot` bytes on the heap besides
+/// its struct and edges.
+fn parts<A: Agent>(plan: &Plan, heap_per_robot: u64, world_per_robot: u64) -> MemoryEstimate {
+    let spec = &plan.spec;
+    let n = plan.n() as u64;
+    let e = 2 * plan.graph.edge_count() as u64;
+    let width = crate::agent::probe_width::<A>(plan.n()) as u64;
+    let permuted = !plan.layout.is_identity();
+    let agents = n * (std::mem::size_of::<A>() as u64 + heap_per_robot)
+        + e * std::mem::size_of::<A::Edge>() as u64;
+    let router = Router::<A::Msg>::bytes_for(
+        plan.n(),
+        e as usize,
+        permuted,
+        &spec.channel,
+        spec.execution.wire_roundtrip,
+    );
+    let noise = if spec.noise.is_zero() { 0 } else { 320 };
+    let io = n * (std::mem::size_of::<crate::agent::Command>() as u64 + 16 + noise);
+    let probes = n * width * 8 * if permuted { 2 } else { 1 };
+    let plan_bytes = n * (std::mem::size_of::<RobotSpec>() as u64 + 24 + 4) + 4 * e;
+    let (_, _, recording) = recording_bytes(spec);
+    MemoryEstimate {
+        parts: vec![
+            ("agents", agents),
+            ("messages", router),
+            ("robot I/O", io + probes),
+            ("world", n * world_per_robot),
+            ("scenario", plan_bytes),
+            ("recording", recording),
+        ],
+    }
+}
+
+/// The memory a plan's run will need.
+#[must_use]
+pub fn estimate(plan: &Plan) -> MemoryEstimate {
+    let n = plan.n() as u64;
+    let d = if n == 0 {
+        0
+    } else {
+        2 * plan.graph.edge_count() as u64 / n
+    };
+    let latency = u64::from(plan.spec.channel.latency_rounds);
+    // A manipulator is a rapier multibody (base, links, their colliders and joints).
+    let arm = 16 << 10;
+    match &plan.spec.algorithm {
+        AlgorithmSpec::TransportPi(_) => parts::<TransportPiAgent>(plan, 0, 0),
+        AlgorithmSpec::Consensus { .. } => parts::<ConsensusAgent>(plan, 0, 0),
+        AlgorithmSpec::Franchi(f) => match f.mode {
+            FranchiMode::Estimated => parts::<FranchiAgent>(plan, 0, 0),
+            FranchiMode::Ideal => parts::<FranchiIdealAgent>(plan, 0, 0),
+        },
+        // Every robot keeps (and every message carries) an estimate of the whole team: 3N
+        // numbers for x̂, ẋ̂, s, ṡ, ζ, ζ̇ and each neighbour's last message.
+        AlgorithmSpec::ElObserver(_) => {
+            parts::<ElObserverAgent>(plan, 8 * 3 * n * (6 + 3 * (d + latency + 1)), arm)
+        }
+        // The coordinator holds one uplink per robot; the others O(1).
+        AlgorithmSpec::PredictiveAdaptive(_) => {
+            parts::<PredictiveAdaptiveAgent>(plan, 4096 + 200, arm)
+        }
+    }
+}
+
+/// Bytes this process can still allocate, as far as the system says; `None` if it does not.
+#[must_use]
+pub fn available_bytes() -> Option<u64> {
+    let read = |p: &str| std::fs::read_to_string(p).ok();
+    let field = |text: &str, key: &str| -> Option<u64> {
+        text.lines()
+            .find(|l| l.starts_with(key))?
+            .split_whitespace()
+            .nth(1)?
+            .parse()
+            .ok()
+    };
+    let mut limits = Vec::new();
+    if let Some(m) = read("/proc/meminfo") {
+        if let Some(kb) = field(&m, "MemAvailable:") {
+            limits.push(kb * 1024);
+        }
+    }
+    // cgroup v2: the limit of this process's group, less what it uses.
+    if let (Some(max), Some(cur)) = (
+        read("/sys/fs/cgroup/memory.max"),
+        read("/sys/fs/cgroup/memory.current"),
+    ) {
+        if let (Ok(max), Ok(cur)) = (max.trim().parse::<u64>(), cur.trim().parse::<u64>()) {
+            limits.push(max.saturating_sub(cur));
+        }
+    }
+    // `ulimit -v`: the address space left.
+    if let (Some(lim), Some(status)) = (read("/proc/self/limits"), read("/proc/self/status")) {
+        let soft = lim
+            .lines()
+            .find(|l| l.starts_with("Max address space"))
+            .and_then(|l| l.split_whitespace().nth(3))
+            .and_then(|v| v.parse::<u64>().ok());
+        if let (Some(soft), Some(vm_kb)) = (soft, field(&status, "VmSize:")) {
+            limits.push(soft.saturating_sub(vm_kb * 1024));
+        }
+    }
+    limits.into_iter().min()
+}
+
+/// Runs below this need no look at the machine.
+const SMALL_RUN: u64 = 512 << 20;
+
+/// Refuses a run that would not fit: in `execution.max_memory_bytes` if set, and in what the
+/// machine has available (with a margin of 10 % and 64 MiB for everything else).
+pub fn check(plan: &Plan) -> Result<(), ScenarioError> {
+    let est = estimate(plan);
+    let need = est.total() + est.total() / 10 + (64 << 20);
+    let cap = plan.spec.execution.max_memory_bytes;
+    // Small runs fit anywhere coop runs: do not read the system's files for them (a batch
+    // builds thousands of small plans).
+    if cap.is_none() && need <= SMALL_RUN {
+        return Ok(());
+    }
+    let machine = available_bytes();
+    let (limit, whose) = match (cap, machine) {
+        (Some(c), Some(m)) if c <= m => (c, "execution.max_memory_bytes"),
+        (Some(c), None) => (c, "execution.max_memory_bytes"),
+        (_, Some(m)) => (m, "this machine has available"),
+        (None, None) => return Ok(()),
+    };
+    if need <= limit {
+        return Ok(());
+    }
+    let by_part: Vec<String> = est
+        .parts
+        .iter()
+        .filter(|(_, b)| *b > 0)
+        .map(|(name, b)| format!("{name} {:.2}", gib(*b)))
+        .collect();
+    let field = if est
+        .parts
+        .iter()
+        .max_by_key(|(_, b)| *b)
+        .is_some_and(|(name, _)| *name == "recording")
+    {
+        "record"
+    } else {
+        "robots"
+    };
+    Err(ScenarioError::new(
+        field,
+        format!(
+            "{} robots need ≈ {:.2} GiB ({} GiB), more than the {:.2} GiB {whose}: run fewer robots, \
+             record less (record.every, record.channels), or raise the limit",
+            plan.n(),
+            gib(need),
+            by_part.join(", "),
+            gib(limit),
+        ),
+    ))
+}
