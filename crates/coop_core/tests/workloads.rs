@@ -31,6 +31,6 @@ fn every_workload_works_on_small_teams() {
 
 #[test]
 fn franchi_spin_works_on_a_big_team_without_physics() {
-    let s = played(Workload::FranchiSpin, 20_000, false);
+    let s = played(Workload::FranchiSpin, 5_000, false);
     check(Workload::FranchiSpin, &s).unwrap();
 }

@@ -1,25 +1,25 @@
-//! `coop._coop`: the thin pyo3 layer over coop_core. Scenarios come in as Python dicts,
-//! results leave as numpy arrays handed over without a copy. Nothing here computes anything
+//! `coop._coop`: the thin pyo3 layer over coop_core. Scenarios come in as Python dicts (robots
+//! optionally as numpy columns, see `input`), results leave as numpy arrays handed over without
+//! a copy. Nothing here computes anything
 //! that coop_core does not; see DESIGN.md ("pure Rust function first, thin wrapper second").
 
+mod batch;
+mod depy;
 mod errors;
+mod input;
 mod progress;
 mod results;
+mod workloads;
 
 use coop_core::algorithms::transport_pi::{BermanGeometry, analyze};
-use coop_core::scenario::{Plan, ScenarioSpec, from_json_str, from_toml_str, from_value};
+use coop_core::scenario::{Plan, from_json_str, from_toml_str};
 use errors::{core_err, guard, scenario_err};
 use pyo3::prelude::*;
-use pythonize::{Depythonizer, depythonize, pythonize};
-
-fn spec_from(obj: &Bound<'_, PyAny>) -> PyResult<ScenarioSpec> {
-    let mut de = Depythonizer::from_object(obj);
-    from_value(&mut de).map_err(|e| scenario_err(obj.py(), e))
-}
+use pythonize::{depythonize, pythonize};
 
 /// Validates and resolves a scenario dict; a panic in there becomes `coop.InternalError`.
 fn plan_from(obj: &Bound<'_, PyAny>) -> PyResult<Plan> {
-    let spec = spec_from(obj)?;
+    let spec = input::spec_from(obj).map_err(|e| e.into_pyerr(obj.py()))?;
     guard(|| Plan::build(spec)).map_err(|e| e.into_pyerr(obj.py()))
 }
 
@@ -39,7 +39,7 @@ fn run<'py>(
         return Err(err);
     }
     let out = out.map_err(|e| e.into_pyerr(py))?;
-    results::to_python(py, &plan, out)
+    results::to_python(py, plan, out)
 }
 
 /// Validates a scenario dict and returns it normalised (every default filled in).
@@ -133,7 +133,12 @@ fn wire_decode_f64(py: Python<'_>, data: &[u8]) -> PyResult<(u32, u32, u64, u64,
 fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("WIRE_VERSION", coop_core::net::wire::WIRE_VERSION)?;
+    m.add_class::<results::RunMeta>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(workloads::workload_names, m)?)?;
+    m.add_function(wrap_pyfunction!(workloads::workload_info, m)?)?;
+    m.add_function(wrap_pyfunction!(workloads::workload_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(normalize, m)?)?;
     m.add_function(wrap_pyfunction!(parse_toml, m)?)?;
     m.add_function(wrap_pyfunction!(parse_json, m)?)?;

@@ -1,4 +1,5 @@
-//! A run's output as a dict of numpy arrays (moved, not copied) plus JSON metadata.
+//! A run's output as a dict of numpy arrays (moved, not copied) plus its metadata, which stays
+//! in Rust ([`RunMeta`]) until Python asks for it.
 
 use coop_core::net::NetCounters;
 use coop_core::scenario::Plan;
@@ -11,7 +12,7 @@ fn arr<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py
     Ok(v.into_pyarray(py).reshape(shape.to_vec())?.into_any())
 }
 
-pub fn to_python<'py>(py: Python<'py>, plan: &Plan, out: RunOutput) -> PyResult<Bound<'py, PyAny>> {
+pub fn to_python<'py>(py: Python<'py>, plan: Plan, out: RunOutput) -> PyResult<Bound<'py, PyAny>> {
     let r = out.recording;
     let (t, n) = (r.t_s.len(), r.n);
     let d = PyDict::new(py);
@@ -80,17 +81,71 @@ pub fn to_python<'py>(py: Python<'py>, plan: &Plan, out: RunOutput) -> PyResult<
     d.set_item("state_bytes", state.into_pyarray(py))?;
     d.set_item("warnings", out.warnings)?;
     d.set_item("cancelled", out.cancelled)?;
-    let meta = serde_json::json!({
-        "coop_version": env!("CARGO_PKG_VERSION"),
-        "scenario": plan.spec,
-        "n": n,
-        "steps": out.steps,
-        "total_mass_kg": out.total_mass_kg,
-        "total_inertia_kg_m2": out.total_inertia_kg_m2,
-        "graph_edges": plan.graph.edges(),
-        "graph_connected": plan.graph.is_connected(),
-        "wire_version": coop_core::net::wire::WIRE_VERSION,
-    });
-    d.set_item("meta", meta.to_string())?;
+    let meta = RunMeta {
+        n,
+        steps: out.steps,
+        total_mass_kg: out.total_mass_kg,
+        total_inertia_kg_m2: out.total_inertia_kg_m2,
+        runtime_bytes: out.runtime_bytes,
+        plan,
+    };
+    d.set_item("meta", Bound::new(py, meta)?)?;
     Ok(d.into_any())
+}
+
+/// What a run was: the normalised scenario and the graph it built, with the few figures a
+/// result needs at once. The scenario and the edge list are the bulk of a large team's result
+/// (8 MB of JSON at 10⁵ robots, slower to hand to Python than the run itself), so they leave
+/// only when asked, as the JSON text `coop.Result.meta` has always been parsed from.
+#[pyclass(frozen, module = "coop._coop")]
+pub struct RunMeta {
+    #[pyo3(get)]
+    n: usize,
+    #[pyo3(get)]
+    steps: u64,
+    #[pyo3(get)]
+    total_mass_kg: f64,
+    #[pyo3(get)]
+    total_inertia_kg_m2: f64,
+    /// Bytes the runtime held for the team besides the agents.
+    #[pyo3(get)]
+    runtime_bytes: usize,
+    plan: Plan,
+}
+
+#[pymethods]
+impl RunMeta {
+    /// `algorithm.kind` of the scenario.
+    #[getter]
+    fn algorithm(&self) -> &'static str {
+        self.plan.spec.algorithm.kind()
+    }
+
+    #[getter]
+    fn rounds_per_step(&self) -> u32 {
+        self.plan.spec.rounds_per_step
+    }
+
+    /// The whole metadata as JSON text: the scenario normalised (every default filled in), the
+    /// graph's edges, the figures above and the versions.
+    fn json(&self) -> String {
+        let plan = &self.plan;
+        serde_json::json!({
+            "coop_version": env!("CARGO_PKG_VERSION"),
+            "scenario": plan.spec,
+            "n": self.n,
+            "steps": self.steps,
+            "total_mass_kg": self.total_mass_kg,
+            "total_inertia_kg_m2": self.total_inertia_kg_m2,
+            "runtime_bytes": self.runtime_bytes,
+            "graph_edges": plan.graph.edges(),
+            "graph_connected": plan.graph.is_connected(),
+            "wire_version": coop_core::net::wire::WIRE_VERSION,
+        })
+        .to_string()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("RunMeta(algorithm={:?}, n={}, steps={})", self.algorithm(), self.n, self.steps)
+    }
 }

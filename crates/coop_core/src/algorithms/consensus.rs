@@ -9,8 +9,6 @@ use crate::net::{Inbox, Outbox};
 #[derive(Debug, Clone)]
 pub struct ConsensusAgent {
     avg: MetropolisAverager,
-    /// Scratch for one round's arrivals, kept to avoid allocating every round.
-    arrived: Vec<ConsensusMsg>,
 }
 
 impl ConsensusAgent {
@@ -19,7 +17,6 @@ impl ConsensusAgent {
     pub fn new(ctx: &AgentContext, initial_value: f64) -> Self {
         Self {
             avg: MetropolisAverager::new(initial_value, ctx.neighbors.len() as u32),
-            arrived: Vec::with_capacity(ctx.neighbors.len()),
         }
     }
 
@@ -49,9 +46,7 @@ impl Agent for ConsensusAgent {
     ) {
         // With latency > 1 several values of one neighbour may arrive at once; each is one
         // Metropolis term, as if its rounds had been merged.
-        self.arrived.clear();
-        self.arrived.extend(inbox.iter().map(|(_, m)| *m));
-        self.avg.update(self.arrived.iter().copied());
+        self.avg.update(inbox.iter().map(|(_, m)| *m));
         out.broadcast(&self.avg.message());
     }
 
@@ -63,7 +58,4 @@ impl Agent for ConsensusAgent {
         out[0] = self.avg.value;
     }
 
-    fn state_bytes(&self, _edges: &[()]) -> usize {
-        std::mem::size_of_val(self) + self.arrived.capacity() * std::mem::size_of::<ConsensusMsg>()
-    }
 }

@@ -23,7 +23,9 @@ impl<M> Copy for Due<'_, M> {}
 impl<'a, M> Due<'a, M> {
     #[inline]
     pub(super) fn get(&self, j: usize) -> &'a Arena<M> {
-        &self.ring[(self.first + j) % self.ring.len()]
+        // j < count ≤ latency < ring length: one wrap at most (no division).
+        let i = self.first + j;
+        &self.ring[if i >= self.ring.len() { i - self.ring.len() } else { i }]
     }
 }
 
@@ -69,23 +71,24 @@ impl<'a, M> Inbox<'a, M> {
     }
 
     /// (messages, wire bytes) visible: what the receiver counts as received.
+    #[inline]
     pub(super) fn wire_totals(&self) -> (u64, u64) {
         let (mut msgs, mut bytes) = (0u64, 0u64);
-        for (s, &k) in self.nb_pos.iter().enumerate() {
-            let k = k as usize;
-            for j in 0..self.due.count {
-                let a = self.due.get(j);
+        for j in 0..self.due.count {
+            let a = self.due.get(j);
+            for (&k, &slot) in self.nb_pos.iter().zip(self.rev) {
+                let k = k as usize;
                 let out = &a.out[k];
                 match out.mode {
                     Mode::Empty => {}
                     Mode::Broadcast => {
-                        if a.broadcast_ok(k, out, self.rev[s]) {
+                        if a.broadcast_ok(k, out, slot) {
                             msgs += 1;
                             bytes += u64::from(out.bytes);
                         }
                     }
                     Mode::List => {
-                        for e in a.entries_on(k, out, self.rev[s]).iter().filter(|e| e.ok) {
+                        for e in a.entries_on(k, out, slot).iter().filter(|e| e.ok) {
                             msgs += 1;
                             bytes += u64::from(e.bytes);
                         }

@@ -14,11 +14,11 @@
 
 use super::control::{Knowledge, hold_torque_n_m, references, spin_force, tracking_force};
 use super::msg::{DYN, FranchiMsg, HISTORY, step_of};
-use super::pair::{PairGains, PairTracker, SLOTS};
+use super::pair::{PairGains, PairTracker};
 use super::phase::{Phase, common_force_n, inertia_torque_n_m};
 use super::probes::{PROBES, ProbeRow, valid};
 use super::spec::FranchiSpec;
-use super::timing::{AlphaBeta, Turner, ring_get, ring_put};
+use super::timing::{AlphaBeta, AlphaBetaGains, StepRing, Turner};
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
 use crate::ids::RobotId;
 use crate::blocks::centroid::CentroidEstimator;
@@ -47,6 +47,8 @@ pub struct FranchiShared {
     lls: LlsGains,
     /// The step of the centroid restart (the middle of the spin phase).
     restart_k: u64,
+    /// The α-β tracker of ω̂.
+    omega_gains: AlphaBetaGains,
 }
 
 impl FranchiShared {
@@ -77,6 +79,7 @@ impl FranchiShared {
             pair_lls: burned(e.pair_k_f),
             lls: burned(e.lls_k_f),
             restart_k: (0.5 * spec.phases.spin_s / dt_s).round() as u64,
+            omega_gains: AlphaBetaGains::new(e.omega_gain, dt_s),
         })
     }
 }
@@ -108,9 +111,9 @@ pub struct FranchiAgent {
     /// robot's m̂/n̂ u_C while tracking): the reference of η's summand.
     common_force: Vector2<f64>,
     z_i_used: Vector2<f64>,
-    own_v: [(u64, Vector2<f64>); SLOTS],
+    own_v: StepRing<Vector2<f64>>,
     /// Team averages of step k's inputs, as they stood after each step's rounds.
-    force_avg: [(u64, [f64; 3]); SLOTS],
+    force_avg: StepRing<[f64; 3]>,
     centroid: CentroidEstimator,
     /// Whether the pairs without a length were dropped (once, when the spin phase ends).
     pairs_fixed: bool,
@@ -134,7 +137,7 @@ pub struct FranchiAgent {
     /// ω̂ when the spin phase ended: the reference of the spin hold.
     omega_ref: Option<f64>,
     /// Torque the team was commanded over each step (known torque + hold), for the J⁻¹ fit.
-    torque_cmd: [(u64, f64); SLOTS],
+    torque_cmd: StepRing<f64>,
     j_lls: ScalarLls<1>,
     j_inv: Option<f64>,
     observer: ZcObserver,
@@ -148,6 +151,9 @@ pub struct FranchiAgent {
     /// The turn of the body from the step just acted to the next, applied to the centroid
     /// estimate when the next step begins (so that the probes of the step see it unturned).
     pending_turn: Option<f64>,
+    /// That turn as a rotation, from the step it starts at: the exchange turns the estimates
+    /// of that step to now with it.
+    last_turn: Option<(u64, Rotation2<f64>)>,
 }
 
 impl FranchiAgent {
@@ -163,22 +169,22 @@ impl FranchiAgent {
             zero_sum_force: Vector2::zeros(),
             common_force: Vector2::zeros(),
             z_i_used: Vector2::zeros(),
-            own_v: [(u64::MAX, Vector2::zeros()); SLOTS],
-            force_avg: [(u64::MAX, [0.0; 3]); SLOTS],
+            own_v: StepRing::new(Vector2::zeros()),
+            force_avg: StepRing::new([0.0; 3]),
             centroid: CentroidEstimator::new(degree),
             centroid_epoch: 0,
             pairs_fixed: false,
             dynamic: None,
             anchor: ctx.id == 0,
             omega: None,
-            omega_filter: AlphaBeta::new(e.omega_gain, sh.dt_s),
+            omega_filter: AlphaBeta::default(),
             omega_raw: None,
             omega_prev: None,
             s_done: None,
             n_hat: None,
             s_hat: None,
             omega_ref: None,
-            torque_cmd: [(u64::MAX, 0.0); SLOTS],
+            torque_cmd: StepRing::new(0.0),
             j_lls: ScalarLls::new(),
             j_inv: None,
             observer: ZcObserver::new(e.observer_k_e, [0.0, 0.0]),
@@ -189,6 +195,7 @@ impl FranchiAgent {
             m_inv: None,
             idle_track_steps: 0,
             pending_turn: None,
+            last_turn: None,
             sh: Arc::clone(sh),
         }
     }
@@ -208,7 +215,7 @@ impl FranchiAgent {
     /// weigh more: they measure ω more precisely); before any d̂_ij is known, the mean of the
     /// pairs' axis rates.
     fn kinematics(&mut self, edges: &mut [FranchiEdge], s: u64) {
-        let Some(v) = ring_get(&self.own_v, s) else {
+        let Some(v) = self.own_v.get(s) else {
             return;
         };
         let fit = self.phase(s).0.is_identification();
@@ -239,7 +246,7 @@ impl FranchiAgent {
         self.omega_prev = self.omega;
         self.omega_raw = measured;
         if let Some(m) = measured {
-            self.omega = Some(self.omega_filter.update(m));
+            self.omega = Some(self.omega_filter.update(&self.sh.omega_gains, m));
         }
         self.s_done = Some(s);
     }
@@ -280,7 +287,7 @@ impl FranchiAgent {
             return;
         };
         if let (Phase::Inertia, Some(tau), Some(w_raw)) =
-            (phase, ring_get(&self.torque_cmd, s), self.omega_raw)
+            (phase, self.torque_cmd.get(s), self.omega_raw)
         {
             // ω̇ = J⁻¹ τ, τ = k_z Σ‖z_i‖² the torque the team applied over [t_s, t_s+1).
             self.j_lls
@@ -291,12 +298,12 @@ impl FranchiAgent {
         let observing = matches!(prev_phase, Phase::Observe | Phase::Mass) && s >= 1;
         if observing && self.zc_in_pair_frame.is_none() {
             if let (Some(j_inv), Some(n), Some(avg)) =
-                (self.j_inv, self.n_hat, ring_get(&self.force_avg, s - 1))
+                (self.j_inv, self.n_hat, self.force_avg.get(s - 1))
             {
                 // (□): ω̇ = z_C^⊥ᵀ f̄ + η, f̄ = J⁻¹ n f_mean, η = J⁻¹ Σ z_i^⊥ᵀ (f_i − f_mean);
                 // the consensus carries what the robots do not know in closed form, the
                 // commanded zero-sum torque is added back.
-                let tau = ring_get(&self.torque_cmd, s - 1).unwrap_or(0.0);
+                let tau = self.torque_cmd.get(s - 1).unwrap_or(0.0);
                 let u = [
                     j_inv * n * avg[0],
                     j_inv * n * avg[1],
@@ -318,9 +325,9 @@ impl FranchiAgent {
         if phase == Phase::Mass {
             if let (Some(n), Some(avg), Some(zc), Some(v)) = (
                 self.n_hat,
-                ring_get(&self.force_avg, s),
+                self.force_avg.get(s),
                 self.zc_at_s,
-                ring_get(&self.own_v, s),
+                self.own_v.get(s),
             ) {
                 // v_C = v_Ci − ω (z_i + z_C)^⊥, then v̇_C = m⁻¹ n f_mean.
                 let z_i = Rotation2::new(self.turn(self.k, s)) * self.centroid.estimate();
@@ -393,7 +400,7 @@ impl FranchiAgent {
         self.zero_sum_force = Vector2::zeros();
         self.common_force = Vector2::zeros();
         self.z_i_used = self.centroid.estimate();
-        ring_put(&mut self.torque_cmd, self.k, 0.0);
+        self.torque_cmd.put(self.k, 0.0);
         match phase {
             Phase::Spin => {
                 let mean = self.mean();
@@ -414,7 +421,7 @@ impl FranchiAgent {
                 } else {
                     (hold, common_force_n(&x, t_in) / self.n_hat?)
                 };
-                ring_put(&mut self.torque_cmd, self.k, tau);
+                self.torque_cmd.put(self.k, tau);
                 self.zero_sum_force = tau / s * perp(&self.z_i_used);
                 self.common_force = common;
                 Some(common + self.zero_sum_force)
@@ -487,11 +494,13 @@ impl Agent for FranchiAgent {
     fn sense(&mut self, _edges: &mut [FranchiEdge], local: &Local) {
         // The centroid estimate turns with the body from the last step to this one.
         if let Some(turn) = self.pending_turn.take() {
-            self.centroid.rotate(turn);
+            let rot = Rotation2::new(turn);
+            self.centroid.set(rot * self.centroid.estimate());
+            self.last_turn = Some((self.k, rot));
         }
         self.k = local.step;
         self.v_now = local.v_contact_in_world;
-        ring_put(&mut self.own_v, self.k, self.v_now);
+        self.own_v.put(self.k, self.v_now);
         let mean = self.mean();
         let v_rel = self.v_now - Vector2::new(mean[0], mean[1]);
         let z_i = self.centroid.estimate();
@@ -537,7 +546,10 @@ impl Agent for FranchiAgent {
         // Every estimate that arrives is turned to now; the steps they refer to are the same
         // for every neighbour (the round's send step, this robot's last processed step), so
         // each rotation is computed once per round, not once per message.
-        let mut rotations: [(u64, Rotation2<f64>); 2] = [(u64::MAX, Rotation2::identity()); 2];
+        let mut rotations: [(u64, Rotation2<f64>); 2] = [
+            self.last_turn.unwrap_or((u64::MAX, Rotation2::identity())),
+            (u64::MAX, Rotation2::identity()),
+        ];
         let mut to_now = |from: u64| -> Rotation2<f64> {
             if let Some((_, r)) = rotations.iter().find(|(f, _)| *f == from) {
                 return *r;
@@ -583,7 +595,7 @@ impl Agent for FranchiAgent {
         let totals = dynamic.share(edges.len());
         let mut v_hist = [[f64::NAN; 2]; HISTORY];
         for (h, slot) in v_hist.iter_mut().enumerate() {
-            if let Some(v) = k.checked_sub(h as u64).and_then(|s| ring_get(&self.own_v, s)) {
+            if let Some(v) = k.checked_sub(h as u64).and_then(|s| self.own_v.get(s)) {
                 *slot = v.into();
             }
         }
@@ -600,7 +612,7 @@ impl Agent for FranchiAgent {
     fn act(&mut self, edges: &mut [FranchiEdge]) -> Command {
         if self.k >= 1 {
             let m = self.mean();
-            ring_put(&mut self.force_avg, self.k - 1, [m[4], m[5], m[6]]);
+            self.force_avg.put(self.k - 1, [m[4], m[5], m[6]]);
         }
         if let Some(s) = self.k.checked_sub(self.sh.delay) {
             self.kinematics(edges, s);

@@ -38,8 +38,10 @@ pub struct PairGains {
 #[derive(Debug, Clone)]
 pub struct PairTracker {
     pub neighbor: RobotId,
-    /// The neighbour's velocity samples: (step, v) by step % SLOTS.
-    samples: [(u64, [f64; 2]); SLOTS],
+    /// The neighbour's velocity samples by step % SLOTS, and the step each holds (u32::MAX:
+    /// none; steps stay below 2³² since a run has at most 10⁹).
+    sample_steps: [u32; SLOTS],
+    samples: [[f64; 2]; SLOTS],
     /// u_ij at step `at`, and its rate (= ω).
     axis: Option<Vector2<f64>>,
     /// Its angle, unwrapped (the tracker's state).
@@ -64,7 +66,8 @@ impl PairTracker {
     pub fn new(neighbor: RobotId) -> Self {
         Self {
             neighbor,
-            samples: [(u64::MAX, [0.0; 2]); SLOTS],
+            sample_steps: [u32::MAX; SLOTS],
+            samples: [[0.0; 2]; SLOTS],
             axis: None,
             angle_rad: 0.0,
             prev_angle: None,
@@ -82,15 +85,17 @@ impl PairTracker {
 
     /// Stores a velocity sample of the neighbour (from any message; duplicates are harmless).
     pub fn store(&mut self, step: u64, v: [f64; 2]) {
-        let slot = &mut self.samples[(step % SLOTS as u64) as usize];
-        if slot.0 == u64::MAX || slot.0 < step {
-            *slot = (step, v);
+        let i = (step % SLOTS as u64) as usize;
+        let (held, step) = (self.sample_steps[i], step as u32);
+        if held == u32::MAX || held < step {
+            self.sample_steps[i] = step;
+            self.samples[i] = v;
         }
     }
 
     fn sample(&self, step: u64) -> Option<Vector2<f64>> {
-        let (s, v) = self.samples[(step % SLOTS as u64) as usize];
-        (s == step).then(|| Vector2::from(v))
+        let i = (step % SLOTS as u64) as usize;
+        (self.sample_steps[i] == step as u32).then(|| Vector2::from(self.samples[i]))
     }
 
     /// Processes step `s` with this robot's own velocity of that step. `fit` says whether the
@@ -165,15 +170,20 @@ impl PairTracker {
                 self.rate_rad_s = u_perp.dot(&zdot) / d;
             }
         }
-        if predicted.is_some() || measured.is_some() {
-            self.axis = Some(Vector2::new(self.angle_rad.cos(), self.angle_rad.sin()));
-        }
+        let axis = if predicted.is_some() || measured.is_some() {
+            let (sin, cos) = self.angle_rad.sin_cos();
+            let u = Vector2::new(cos, sin);
+            self.axis = Some(u);
+            Some(u)
+        } else {
+            self.axis
+        };
         // The fit: the axis angle φ_ij turns at ω = ż_ij·u_ij^⊥ / d_ij (the slides' ż = d ẏ,
         // projected on the tangent, where the noise of the unit vector ȳ does not enter), so
         // y = φ_ij (measured, unwrapped) and regressor ż·u^⊥ give θ = 1/d_ij. The trapezoid of
         // the regressor over [t_{s−1}, t_s] keeps the identity exact to second order in dt
         // while ω changes through the step.
-        let tangential = self.axis.map(|u| perp(&u).dot(&zdot));
+        let tangential = axis.map(|u| perp(&u).dot(&zdot));
         let prev_y = std::mem::replace(&mut self.prev_angle, measured.or(predicted));
         let prev_t = std::mem::replace(&mut self.prev_tangential, tangential);
         if fit && self.excited_steps > g.warmup_steps {

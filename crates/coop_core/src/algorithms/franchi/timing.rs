@@ -4,38 +4,44 @@
 
 use super::pair::SLOTS;
 
-/// An α-β tracker of a scalar that changes at a slowly varying rate: with gain a = 1 it returns
-/// each measurement; smaller a averages noise while following a constant rate without lag
-/// (rate gain a²/(2 − a), the critically damped choice).
+/// The gains of an α-β tracker of a scalar that changes at a slowly varying rate: with gain
+/// a = 1 it returns each measurement; smaller a averages noise while following a constant rate
+/// without lag (rate gain a²/(2 − a), the critically damped choice).
 #[derive(Debug, Clone, Copy)]
-pub(super) struct AlphaBeta {
+pub(super) struct AlphaBetaGains {
     a: f64,
     b: f64,
     dt_s: f64,
-    x: Option<(f64, f64)>,
 }
 
-impl AlphaBeta {
+impl AlphaBetaGains {
     pub(super) fn new(a: f64, dt_s: f64) -> Self {
         Self {
             a,
             b: a * a / (2.0 - a),
             dt_s,
-            x: None,
         }
     }
+}
 
+/// The tracker's state: the value and its rate.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct AlphaBeta {
+    x: Option<(f64, f64)>,
+}
+
+impl AlphaBeta {
     pub(super) fn rate(&self) -> f64 {
         self.x.map_or(0.0, |(_, v)| v)
     }
 
-    pub(super) fn update(&mut self, z: f64) -> f64 {
+    pub(super) fn update(&mut self, g: &AlphaBetaGains, z: f64) -> f64 {
         let (x, v) = match self.x {
             None => (z, 0.0),
             Some((x, v)) => {
-                let pred = x + v * self.dt_s;
+                let pred = x + v * g.dt_s;
                 let r = z - pred;
-                (pred + self.a * r, v + self.b * r / self.dt_s)
+                (pred + g.a * r, v + g.b * r / g.dt_s)
             }
         };
         self.x = Some((x, v));
@@ -66,11 +72,39 @@ impl Turner {
     }
 }
 
-pub(super) fn ring_get<T: Copy>(ring: &[(u64, T); SLOTS], step: u64) -> Option<T> {
-    let (s, v) = ring[(step % SLOTS as u64) as usize];
-    (s == step).then_some(v)
+/// The values of the last SLOTS steps of something written at every step, in order (each step
+/// once or more, none skipped): a step's value is there iff it is one of the last SLOTS steps
+/// written, so no slot needs a tag.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct StepRing<T> {
+    vals: [T; SLOTS],
+    /// The first and the last step written (`first > last`: nothing yet).
+    first: u64,
+    last: u64,
 }
 
-pub(super) fn ring_put<T>(ring: &mut [(u64, T); SLOTS], step: u64, v: T) {
-    ring[(step % SLOTS as u64) as usize] = (step, v);
+impl<T: Copy> StepRing<T> {
+    pub(super) fn new(fill: T) -> Self {
+        Self {
+            vals: [fill; SLOTS],
+            first: 1,
+            last: 0,
+        }
+    }
+
+    pub(super) fn get(&self, step: u64) -> Option<T> {
+        (self.first <= step && step <= self.last && self.last - step < SLOTS as u64)
+            .then(|| self.vals[(step % SLOTS as u64) as usize])
+    }
+
+    /// Writes step `step`: the last one again, or the next.
+    pub(super) fn put(&mut self, step: u64, v: T) {
+        if self.first > self.last {
+            self.first = step;
+        } else {
+            debug_assert!(step == self.last || step == self.last + 1, "steps in order");
+        }
+        self.last = step;
+        self.vals[(step % SLOTS as u64) as usize] = v;
+    }
 }
