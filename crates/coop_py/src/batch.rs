@@ -32,12 +32,15 @@ fn scenario_error_at(i: usize, e: ScenarioError) -> ScenarioError {
 
 fn failure_at(i: usize, f: Failure) -> Failure {
     match f {
-        Failure::Core(CoreError::Scenario(e)) => Failure::Core(CoreError::Scenario(scenario_error_at(i, e))),
-        Failure::Core(CoreError::Graph(g)) => Failure::Core(CoreError::Scenario(ScenarioError::new(
-            format!("scenarios[{i}].graph"),
-            g.to_string(),
-        ))),
-        Failure::Core(CoreError::Io(m)) => Failure::Core(CoreError::Io(format!("scenario {i}: {m}"))),
+        Failure::Core(CoreError::Scenario(e)) => {
+            Failure::Core(CoreError::Scenario(scenario_error_at(i, e)))
+        }
+        Failure::Core(CoreError::Graph(g)) => Failure::Core(CoreError::Scenario(
+            ScenarioError::new(format!("scenarios[{i}].graph"), g.to_string()),
+        )),
+        Failure::Core(CoreError::Io(m)) => {
+            Failure::Core(CoreError::Io(format!("scenario {i}: {m}")))
+        }
         Failure::Core(other) => Failure::Core(other),
         Failure::Panic(m) => Failure::Panic(format!("scenario {i}: {m}")),
     }
@@ -54,7 +57,10 @@ impl Progress for Cancel<'_> {
 
 /// Runs `work` on another thread while this one (which holds no GIL) polls for signals; a
 /// pending signal's exception (KeyboardInterrupt) sets `cancel` and is returned.
-fn watching_signals<T: Send>(cancel: &AtomicBool, work: impl FnOnce() -> T + Send) -> (T, Option<PyErr>) {
+fn watching_signals<T: Send>(
+    cancel: &AtomicBool,
+    work: impl FnOnce() -> T + Send,
+) -> (T, Option<PyErr>) {
     let (done_tx, done_rx) = channel::<()>();
     std::thread::scope(|s| {
         let worker = s.spawn(move || {
@@ -76,27 +82,57 @@ fn watching_signals<T: Send>(cancel: &AtomicBool, work: impl FnOnce() -> T + Sen
             }
         }
         // The worker catches every panic of a run (`guard`); one in rayon itself is re-raised.
-        let out = worker.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+        let out = worker
+            .join()
+            .unwrap_or_else(|p| std::panic::resume_unwind(p));
         (out, interrupt)
     })
 }
 
-fn pool(threads: u32) -> Result<Option<rayon::ThreadPool>, CoreError> {
-    if threads == 1 {
-        return Ok(None);
-    }
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads as usize)
-        .build()
-        .map(Some)
-        .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))
+/// Where a batch runs: on the calling thread, on rayon's global pool (one thread per core, no
+/// start-up cost), or on a pool of its own size.
+enum Exec {
+    Serial,
+    Global,
+    Pool(rayon::ThreadPool),
 }
 
-/// Maps `f` over `items` on the pool (in order), or serially without one.
-fn map_all<T: Sync, U: Send>(pool: Option<&rayon::ThreadPool>, items: &[T], f: impl Fn(&T) -> U + Sync) -> Vec<U> {
-    match pool {
-        Some(p) => p.install(|| items.par_iter().with_max_len(1).map(&f).collect()),
-        None => items.iter().map(f).collect(),
+impl Exec {
+    fn new(threads: u32) -> Result<Self, CoreError> {
+        match threads {
+            1 => Ok(Exec::Serial),
+            0 => Ok(Exec::Global),
+            t if t as usize == rayon::current_num_threads() => Ok(Exec::Global),
+            t => rayon::ThreadPoolBuilder::new()
+                .num_threads(t as usize)
+                .build()
+                .map(Exec::Pool)
+                .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}"))),
+        }
+    }
+
+    /// Maps `f` over `items` (consumed), results in order.
+    fn map_into<T: Send, U: Send>(
+        &self,
+        items: Vec<T>,
+        f: impl Fn(T) -> U + Sync + Send,
+    ) -> Vec<U> {
+        let par = |items: Vec<T>| items.into_par_iter().with_max_len(1).map(&f).collect();
+        match self {
+            Exec::Serial => items.into_iter().map(&f).collect(),
+            Exec::Global => par(items),
+            Exec::Pool(p) => p.install(|| par(items)),
+        }
+    }
+
+    /// Maps `f` over `items`, results in order.
+    fn map<T: Sync, U: Send>(&self, items: &[T], f: impl Fn(&T) -> U + Sync) -> Vec<U> {
+        let par = || items.par_iter().with_max_len(1).map(&f).collect();
+        match self {
+            Exec::Serial => items.iter().map(&f).collect(),
+            Exec::Global => par(),
+            Exec::Pool(p) => p.install(par),
+        }
     }
 }
 
@@ -106,7 +142,11 @@ fn map_all<T: Sync, U: Send>(pool: Option<&rayon::ThreadPool>, items: &[T], f: i
 /// prefixed by `scenarios[i].`, before anything runs.
 #[pyfunction]
 #[pyo3(signature = (scenarios, threads = 0))]
-pub fn run_batch<'py>(py: Python<'py>, scenarios: &Bound<'py, PyAny>, threads: u32) -> PyResult<Bound<'py, PyList>> {
+pub fn run_batch<'py>(
+    py: Python<'py>,
+    scenarios: &Bound<'py, PyAny>,
+    threads: u32,
+) -> PyResult<Bound<'py, PyList>> {
     let mut specs = Vec::new();
     for (i, item) in scenarios.try_iter()?.enumerate() {
         let spec = spec_from(&item?).map_err(|e| match e {
@@ -115,11 +155,8 @@ pub fn run_batch<'py>(py: Python<'py>, scenarios: &Bound<'py, PyAny>, threads: u
         });
         specs.push(spec.map_err(|e| e.into_pyerr(py))?);
     }
-    let pool = pool(threads).map_err(|e| Failure::Core(e).into_pyerr(py))?;
-    let built = py.detach(|| {
-        map_all(pool.as_ref(), &specs, |spec| guard(|| Plan::build(spec.clone())))
-    });
-    drop(specs);
+    let exec = Exec::new(threads).map_err(|e| Failure::Core(e).into_pyerr(py))?;
+    let built = py.detach(|| exec.map_into(specs, |spec| guard(|| Plan::build(spec))));
     let mut plans = Vec::with_capacity(built.len());
     for (i, plan) in built.into_iter().enumerate() {
         plans.push(plan.map_err(|f| failure_at(i, f).into_pyerr(py))?);
@@ -132,7 +169,7 @@ pub fn run_batch<'py>(py: Python<'py>, scenarios: &Bound<'py, PyAny>, threads: u
     let cancel = AtomicBool::new(false);
     let (outs, interrupt) = py.detach(|| {
         watching_signals(&cancel, || {
-            map_all(pool.as_ref(), &plans, |plan| -> Option<Result<RunOutput, Failure>> {
+            exec.map(&plans, |plan| -> Option<Result<RunOutput, Failure>> {
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
@@ -148,7 +185,11 @@ pub fn run_batch<'py>(py: Python<'py>, scenarios: &Bound<'py, PyAny>, threads: u
         let out = match out {
             Some(Ok(out)) => out,
             Some(Err(f)) => return Err(failure_at(i, f).into_pyerr(py)),
-            None => return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("batch cancelled")),
+            None => {
+                return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+                    "batch cancelled",
+                ));
+            }
         };
         plan.spec.execution.threads = threads;
         list.append(results::to_python(py, plan, out)?)?;

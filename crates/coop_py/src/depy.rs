@@ -60,7 +60,9 @@ impl<'de, 'py> de::Deserializer<'de> for Depy<'py> {
     ) -> Result<V::Value> {
         match self.0.cast::<PyDict>() {
             Ok(d) => visitor.visit_map(Dict::new(d)),
-            Err(_) => (&mut Depythonizer::from_object(&self.0)).deserialize_struct(name, fields, visitor),
+            Err(_) => {
+                (&mut Depythonizer::from_object(&self.0)).deserialize_struct(name, fields, visitor)
+            }
         }
     }
 
@@ -101,11 +103,19 @@ impl<'de, 'py> de::Deserializer<'de> for Depy<'py> {
         }
     }
 
-    fn deserialize_newtype_struct<V: Visitor<'de>>(self, _name: &'static str, visitor: V) -> Result<V::Value> {
+    fn deserialize_newtype_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value> {
         visitor.visit_newtype_struct(self)
     }
 
-    fn deserialize_unit_struct<V: Visitor<'de>>(self, name: &'static str, visitor: V) -> Result<V::Value> {
+    fn deserialize_unit_struct<V: Visitor<'de>>(
+        self,
+        name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value> {
         (&mut Depythonizer::from_object(&self.0)).deserialize_unit_struct(name, visitor)
     }
 
@@ -172,10 +182,9 @@ impl<'de> MapAccess<'de> for Dict<'_> {
     }
 
     fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value> {
-        let v = self
-            .value
-            .take()
-            .ok_or_else(|| <PythonizeError as de::Error>::custom("a dict value read before its key"))?;
+        let v = self.value.take().ok_or_else(|| {
+            <PythonizeError as de::Error>::custom("a dict value read before its key")
+        })?;
         seed.deserialize(Depy(v))
     }
 

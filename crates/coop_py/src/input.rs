@@ -9,12 +9,14 @@
 //! non-negative masses, no two at the same point) is the core's validation, whichever way the
 //! robots came.
 
+use crate::depy::Depy;
 use coop_core::ScenarioError;
 use coop_core::scenario::{RobotSpec, ScenarioSpec, from_value};
-use numpy::{PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{
+    PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use crate::depy::Depy;
 
 /// Why a scenario could not be read: the scenario's fault, or Python's (an exception raised
 /// while looking at it, which is passed on as it is).
@@ -74,7 +76,10 @@ fn bad(field: &str, reason: impl Into<String>) -> ReadError {
 
 /// `obj` as an f64 numpy array: any array-like of real numbers (integers are converted, as
 /// they are for a robot dict); booleans, complex numbers, strings and objects are refused.
-fn real_array<'py>(field: &str, obj: &Bound<'py, PyAny>) -> Result<Bound<'py, PyArrayDyn<f64>>, ReadError> {
+fn real_array<'py>(
+    field: &str,
+    obj: &Bound<'py, PyAny>,
+) -> Result<Bound<'py, PyArrayDyn<f64>>, ReadError> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         return Ok(a.clone());
     }
@@ -91,7 +96,10 @@ fn real_array<'py>(field: &str, obj: &Bound<'py, PyAny>) -> Result<Bound<'py, Py
     let dtype = arr.dtype();
     if !matches!(dtype.kind(), b'f' | b'i' | b'u') {
         let name = dtype.str().map(|s| s.to_string()).unwrap_or_default();
-        return Err(bad(field, format!("must hold real numbers, got dtype {name}")));
+        return Err(bad(
+            field,
+            format!("must hold real numbers, got dtype {name}"),
+        ));
     }
     let arr = arr.call_method1("astype", (np.getattr("float64")?,))?;
     Ok(arr.cast_into::<PyArrayDyn<f64>>().map_err(PyErr::from)?)
@@ -100,14 +108,23 @@ fn real_array<'py>(field: &str, obj: &Bound<'py, PyAny>) -> Result<Bound<'py, Py
 fn shape_text(shape: &[usize]) -> String {
     match shape {
         [a] => format!("({a},)"),
-        _ => format!("({})", shape.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     }
 }
 
 /// The team from its columns. Manipulators (robots with an `arm`) have no column form.
 fn robots_from_columns(cols: &Bound<'_, PyDict>) -> Result<Vec<RobotSpec>, ReadError> {
     for key in cols.keys() {
-        let key: String = key.extract().map_err(|_| bad("robots", "column names must be strings"))?;
+        let key: String = key
+            .extract()
+            .map_err(|_| bad("robots", "column names must be strings"))?;
         match key.as_str() {
             "attach_m" | "mass_kg" => {}
             "arm" => {
@@ -124,16 +141,24 @@ fn robots_from_columns(cols: &Bound<'_, PyDict>) -> Result<Vec<RobotSpec>, ReadE
             }
         }
     }
-    let attach = cols
-        .get_item("attach_m")?
-        .ok_or_else(|| bad("robots.attach_m", format!("missing: robots as arrays take {COLUMNS}")))?;
+    let attach = cols.get_item("attach_m")?.ok_or_else(|| {
+        bad(
+            "robots.attach_m",
+            format!("missing: robots as arrays take {COLUMNS}"),
+        )
+    })?;
     let attach = real_array("robots.attach_m", &attach)?;
-    let attach = attach.try_readonly().map_err(|e| bad("robots.attach_m", e.to_string()))?;
+    let attach = attach
+        .try_readonly()
+        .map_err(|e| bad("robots.attach_m", e.to_string()))?;
     let a = attach.as_array();
     if a.ndim() != 2 || a.shape()[1] != 2 {
         return Err(bad(
             "robots.attach_m",
-            format!("must be an (n, 2) array of body-frame points, got shape {}", shape_text(a.shape())),
+            format!(
+                "must be an (n, 2) array of body-frame points, got shape {}",
+                shape_text(a.shape())
+            ),
         ));
     }
     let a = a
@@ -144,7 +169,9 @@ fn robots_from_columns(cols: &Bound<'_, PyDict>) -> Result<Vec<RobotSpec>, ReadE
         None => Masses::All(0.0),
         Some(m) => {
             let m = real_array("robots.mass_kg", &m)?;
-            let m = m.try_readonly().map_err(|e| bad("robots.mass_kg", e.to_string()))?;
+            let m = m
+                .try_readonly()
+                .map_err(|e| bad("robots.mass_kg", e.to_string()))?;
             let v = m.as_array();
             match v.shape() {
                 [] => Masses::All(v.iter().copied().next().unwrap_or(0.0)),
@@ -152,7 +179,10 @@ fn robots_from_columns(cols: &Bound<'_, PyDict>) -> Result<Vec<RobotSpec>, ReadE
                 s => {
                     return Err(bad(
                         "robots.mass_kg",
-                        format!("must be a number or an ({n},) array (one per robot), got shape {}", shape_text(s)),
+                        format!(
+                            "must be a number or an ({n},) array (one per robot), got shape {}",
+                            shape_text(s)
+                        ),
                     ));
                 }
             }

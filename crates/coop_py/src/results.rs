@@ -146,6 +146,11 @@ impl RunMeta {
     }
 
     fn __repr__(&self) -> String {
-        format!("RunMeta(algorithm={:?}, n={}, steps={})", self.algorithm(), self.n, self.steps)
+        format!(
+            "RunMeta(algorithm={:?}, n={}, steps={})",
+            self.algorithm(),
+            self.n,
+            self.steps
+        )
     }
 }

@@ -14,7 +14,13 @@ use pythonize::pythonize;
 fn workload(py: Python<'_>, name: &str) -> PyResult<Workload> {
     Workload::from_name(name).ok_or_else(|| {
         let known: Vec<_> = Workload::ALL.iter().map(|w| w.name()).collect();
-        scenario_err(py, ScenarioError::new("workload", format!("unknown workload {name:?} (known: {})", known.join(", "))))
+        scenario_err(
+            py,
+            ScenarioError::new(
+                "workload",
+                format!("unknown workload {name:?} (known: {})", known.join(", ")),
+            ),
+        )
     })
 }
 
@@ -51,7 +57,10 @@ pub fn workload_scenario<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let w = workload(py, name)?;
     if !(2..=u32::MAX as usize / 2).contains(&n) {
-        return Err(scenario_err(py, ScenarioError::new("n", format!("a workload needs 2 or more robots, got {n}"))));
+        return Err(scenario_err(
+            py,
+            ScenarioError::new("n", format!("a workload needs 2 or more robots, got {n}")),
+        ));
     }
     let mut spec = scenario(w, n, physics, threads);
     let robots = std::mem::take(&mut spec.robots);
