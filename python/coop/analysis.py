@@ -13,11 +13,13 @@ from typing import Any
 import numpy as np
 
 from . import _coop
+from .robots import as_list
 
 
 def berman_geometry(scenario: dict, theta_o_rad: float = 0.0) -> dict:
     """The geometry dict of a transport_pi scenario, for :func:`berman`."""
     p = scenario["payload"]
+    robots = as_list(scenario["robots"])
     if p.get("mass_kg") is None or p.get("inertia_kg_m2") is None:
         norm = _coop.normalize(scenario)
         p = norm["payload"]
@@ -25,8 +27,8 @@ def berman_geometry(scenario: dict, theta_o_rad: float = 0.0) -> dict:
         "load_mass_kg": p["mass_kg"],
         "load_inertia_kg_m2": p["inertia_kg_m2"],
         "load_com_in_body": list(p.get("com_offset_m", [0.0, 0.0])),
-        "robot_attach_in_body": [list(r["attach_m"]) for r in scenario["robots"]],
-        "robot_mass_kg": [float(r.get("mass_kg", 0.0)) for r in scenario["robots"]],
+        "robot_attach_in_body": [list(r["attach_m"]) for r in robots],
+        "robot_mass_kg": [float(r.get("mass_kg", 0.0)) for r in robots],
         "k": scenario["algorithm"]["k"],
         "theta_o_rad": theta_o_rad,
         "dt_s": scenario["dt_s"],

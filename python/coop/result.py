@@ -69,16 +69,27 @@ class NetworkStats:
 
 class Result:
     """What :func:`coop.run` returns. Arrays are the ones the native core produced (moved into
-    numpy without a copy)."""
+    numpy without a copy). ``meta`` and ``scenario`` (the normalised scenario that ran, as a
+    dict) are built on first access: for a large team they cost more to hand over than the run's
+    set-up, and most uses never read them."""
 
     def __init__(self, data: dict) -> None:
         self._data = data
-        self.meta: dict = json.loads(data["meta"]) if isinstance(data["meta"], str) else data["meta"]
-        self.scenario: dict = self.meta["scenario"]
+        src = data["meta"]
+        # The native run's metadata object, or (from a file, a pickle, older callers) the
+        # metadata itself as a dict or as its JSON text.
+        self._meta_src: Any = None
+        self._meta: dict | None = None
+        if isinstance(src, str):
+            self._meta = json.loads(src)
+        elif isinstance(src, dict):
+            self._meta = src
+        else:
+            self._meta_src = src
         self.warnings: list[str] = list(data.get("warnings", []))
         self.cancelled: bool = bool(data.get("cancelled", False))
         self.t: np.ndarray = data["t"]
-        self.n: int = int(self.meta["n"])
+        self.n: int = int(self._cheap("n"))
         self.estimates: dict[str, np.ndarray] = dict(data.get("estimates", {}))
         pl = {k: data[f"payload_{k}"] for k in ("pose", "com", "twist") if f"payload_{k}" in data}
         self.payload = _Channel(**pl)
@@ -87,12 +98,53 @@ class Result:
         self.robots = _Channel(**rb)
         self.arms = _Channel(**{k: data[v] for k, v in _ARM_KEYS.items() if v in data})
         self.network = NetworkStats(data["net_totals"], list(data["net_fields"]), data.get("network"),
-                                    int(self.meta["steps"]), int(self.scenario.get("rounds_per_step", 1)))
+                                    int(self._cheap("steps")), int(self._cheap("rounds_per_step")))
         self.state_bytes: np.ndarray = data["state_bytes"]
+
+    def _cheap(self, key: str) -> Any:
+        """A figure of the metadata, without building the rest of it when it is still native."""
+        if self._meta is None:
+            return getattr(self._meta_src, key)
+        if key == "rounds_per_step":
+            return self._meta["scenario"].get("rounds_per_step", 1)
+        if key == "algorithm":
+            return self._meta["scenario"]["algorithm"]["kind"]
+        return self._meta[key]
+
+    @property
+    def meta(self) -> dict:
+        """The run's metadata: ``scenario`` (normalised), ``n``, ``steps``, ``total_mass_kg``,
+        ``total_inertia_kg_m2``, ``runtime_bytes``, ``graph_edges``, ``graph_connected``,
+        ``coop_version``, ``wire_version``."""
+        if self._meta is None:
+            self._meta = json.loads(self._meta_src.json())
+            self._meta_src = None
+        return self._meta
+
+    @property
+    def scenario(self) -> dict:
+        """The scenario that ran, normalised (every default filled in, robots as a list of dicts)."""
+        return self.meta["scenario"]
+
+    @property
+    def runtime_bytes(self) -> int | None:
+        """Bytes the runtime held for the team besides the agents (None for results saved by
+        older versions)."""
+        if self._meta is None:
+            return int(self._meta_src.runtime_bytes)
+        v = self._meta.get("runtime_bytes")
+        return None if v is None else int(v)
+
+    def __getstate__(self) -> dict:
+        # The native metadata object does not pickle: send the metadata itself.
+        state = dict(self.__dict__)
+        state["_meta"], state["_meta_src"] = self.meta, None
+        state["_data"] = {**self._data, "meta": self.meta}
+        return state
 
     @property
     def algorithm(self) -> str:
-        return self.scenario["algorithm"]["kind"]
+        return str(self._cheap("algorithm"))
 
     def __repr__(self) -> str:
         return f"Result(algorithm={self.algorithm!r}, n={self.n}, samples={len(self.t)}, t_end={self.t[-1]:.3g} s)"

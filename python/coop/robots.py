@@ -1,14 +1,81 @@
 """Where robots hold the payload. Each builder returns a list of robot dicts
-(``attach_m`` in the payload's body frame, origin at its geometric centre, and ``mass_kg``)."""
+(``attach_m`` in the payload's body frame, origin at its geometric centre, and ``mass_kg``), or,
+with ``as_arrays=True``, the same team as columns (see :func:`arrays`).
+
+A scenario's ``robots`` is either form. Columns are what large teams want: the native core reads
+them straight from the numpy buffers (≈ 100× cheaper than 10⁵ dicts), and a run's result gives
+the team back as a list of dicts (``Result.scenario["robots"]``) either way. Manipulators (robots
+with an ``arm``) exist as dicts only."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import Any, Literal, Union, overload
+
+import numpy as np
+
+#: A scenario's ``robots``: a list of robot dicts, or columns ``{"attach_m": (n, 2), "mass_kg": (n,)}``.
+Robots = Union[list, dict]
 
 
-def at_points(points_m: Iterable[Sequence[float]], mass_kg: float | Sequence[float] = 0.0) -> list[dict]:
-    """Robots at explicit body-frame points (m). ``mass_kg`` is one value or one per robot."""
+def arrays(attach_m: Any, mass_kg: Any = 0.0) -> dict[str, np.ndarray]:
+    """Force robots as columns: ``attach_m`` an (n, 2) array of body-frame points (m), ``mass_kg``
+    one mass for all or an (n,) array (kg). Returns ``{"attach_m": (n, 2) float64, "mass_kg": (n,)
+    float64}`` (copies: changing the inputs later does not change the scenario). Shape and type
+    are checked here; what each robot must satisfy (finite points, masses ≥ 0, no two at the same
+    point) is checked with the rest of the scenario, naming ``robots[i]``."""
+    from .errors import ScenarioError
+
+    a = _real("robots.attach_m", attach_m)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise ScenarioError("robots.attach_m", f"must be an (n, 2) array of body-frame points, got shape {a.shape}")
+    m = _real("robots.mass_kg", mass_kg)
+    if m.ndim == 0:
+        m = np.full(len(a), float(m))
+    elif m.shape != (len(a),):
+        raise ScenarioError("robots.mass_kg", f"must be a number or an ({len(a)},) array (one per robot), got shape {m.shape}")
+    return {"attach_m": np.array(a, dtype=np.float64, order="C"), "mass_kg": np.array(m, dtype=np.float64)}
+
+
+def _real(field: str, x: Any) -> np.ndarray:
+    from .errors import ScenarioError
+
+    a = np.asarray(x)
+    if a.dtype.kind not in "fiu":
+        raise ScenarioError(field, f"must hold real numbers, got dtype {a.dtype}")
+    return a
+
+
+def count(robots: Robots) -> int:
+    """How many robots ``robots`` (either form) holds."""
+    if isinstance(robots, dict):
+        return int(np.shape(robots["attach_m"])[0]) if "attach_m" in robots else 0
+    return len(robots)
+
+
+def as_list(robots: Robots) -> list[dict]:
+    """``robots`` (either form) as a list of robot dicts."""
+    if not isinstance(robots, dict):
+        return list(robots)
+    a = np.asarray(robots["attach_m"], dtype=np.float64)
+    m = np.broadcast_to(np.asarray(robots.get("mass_kg", 0.0), dtype=np.float64), (len(a),))
+    return [{"attach_m": [float(x), float(y)], "mass_kg": float(mi)} for (x, y), mi in zip(a, m)]
+
+
+@overload
+def at_points(points_m: Iterable[Sequence[float]], mass_kg: float | Sequence[float] = ...,
+              as_arrays: Literal[False] = ...) -> list[dict]: ...
+@overload
+def at_points(points_m: Iterable[Sequence[float]], mass_kg: Any = ..., *,
+              as_arrays: Literal[True]) -> dict[str, np.ndarray]: ...
+def at_points(points_m: Iterable[Sequence[float]], mass_kg: Any = 0.0,
+              as_arrays: bool = False) -> Any:
+    """Robots at explicit body-frame points (m). ``mass_kg`` is one value or one per robot.
+    ``as_arrays=True`` returns columns (see :func:`arrays`) instead of a list of dicts."""
+    if as_arrays:
+        a = np.asarray(points_m if isinstance(points_m, np.ndarray) else list(points_m), dtype=np.float64)
+        return arrays(a.reshape(0, 2) if a.size == 0 else a, mass_kg)
     pts = [(float(p[0]), float(p[1])) for p in points_m]
     masses = [float(mass_kg)] * len(pts) if isinstance(mass_kg, (int, float)) else [float(m) for m in mass_kg]
     if len(masses) != len(pts):
@@ -18,15 +85,25 @@ def at_points(points_m: Iterable[Sequence[float]], mass_kg: float | Sequence[flo
     return [{"attach_m": [x, y], "mass_kg": m} for (x, y), m in zip(pts, masses)]
 
 
+@overload
+def on_circle(n: int | None = ..., radius_m: float = ..., angles_deg: Sequence[float] | None = ...,
+              mass_kg: float | Sequence[float] = ..., center_m: Sequence[float] = ...,
+              as_arrays: Literal[False] = ...) -> list[dict]: ...
+@overload
+def on_circle(n: int | None = ..., radius_m: float = ..., angles_deg: Sequence[float] | None = ...,
+              mass_kg: Any = ..., center_m: Sequence[float] = ..., *,
+              as_arrays: Literal[True]) -> dict[str, np.ndarray]: ...
 def on_circle(
     n: int | None = None,
     radius_m: float = 0.5,
     angles_deg: Sequence[float] | None = None,
-    mass_kg: float | Sequence[float] = 0.0,
+    mass_kg: Any = 0.0,
     center_m: Sequence[float] = (0.0, 0.0),
-) -> list[dict]:
+    as_arrays: bool = False,
+) -> Any:
     """Robots on a circle of ``radius_m`` about ``center_m``: at ``angles_deg`` (load frame,
-    counter-clockwise from +x) or, without them, ``n`` robots equally spaced from angle 0."""
+    counter-clockwise from +x) or, without them, ``n`` robots equally spaced from angle 0.
+    ``as_arrays=True`` returns columns (the same points to the last bit) instead of dicts."""
     if angles_deg is None:
         if n is None:
             raise TypeError("on_circle needs n or angles_deg")
@@ -34,16 +111,25 @@ def on_circle(
     elif n is not None and n != len(angles_deg):
         raise TypeError(f"n = {n} but {len(angles_deg)} angles given")
     cx, cy = center_m
+    # math, not numpy's vectorised cos/sin: both forms must give the very same points.
     pts = [(cx + radius_m * math.cos(math.radians(a)), cy + radius_m * math.sin(math.radians(a))) for a in angles_deg]
-    return at_points(pts, mass_kg)
+    return at_points(pts, mass_kg, as_arrays=True) if as_arrays else at_points(pts, mass_kg)
 
 
-def on_arc(n: int, radius_m: float, start_deg: float, end_deg: float, mass_kg: float | Sequence[float] = 0.0) -> list[dict]:
+@overload
+def on_arc(n: int, radius_m: float, start_deg: float, end_deg: float, mass_kg: float | Sequence[float] = ...,
+           as_arrays: Literal[False] = ...) -> list[dict]: ...
+@overload
+def on_arc(n: int, radius_m: float, start_deg: float, end_deg: float, mass_kg: Any = ..., *,
+           as_arrays: Literal[True]) -> dict[str, np.ndarray]: ...
+def on_arc(n: int, radius_m: float, start_deg: float, end_deg: float, mass_kg: Any = 0.0,
+           as_arrays: bool = False) -> Any:
     """``n`` robots equally spaced on an arc, both ends included (a clustered team)."""
-    if n < 2:
-        return on_circle(angles_deg=[start_deg] * n, radius_m=radius_m, mass_kg=mass_kg)
-    step = (end_deg - start_deg) / (n - 1)
-    return on_circle(angles_deg=[start_deg + i * step for i in range(n)], radius_m=radius_m, mass_kg=mass_kg)
+    step = (end_deg - start_deg) / (n - 1) if n >= 2 else 0.0
+    angles = [start_deg + i * step for i in range(n)]
+    if as_arrays:
+        return on_circle(angles_deg=angles, radius_m=radius_m, mass_kg=mass_kg, as_arrays=True)
+    return on_circle(angles_deg=angles, radius_m=radius_m, mass_kg=mass_kg)
 
 
 def Link(length_m: float, mass_kg: float, com_m: float | None = None, inertia_kg_m2: float | None = None,

@@ -10,18 +10,22 @@ from concurrent.futures import Executor
 from typing import Any, Union
 
 from . import _coop
+from .errors import ScenarioError
 from .result import Result
+from .robots import count
 from .scenario import Scenario
 
 ScenarioLike = Union[Scenario, dict, str, pathlib.Path]
 
 
 def _as_dict(s: ScenarioLike) -> dict:
+    """The scenario's dict itself, not a copy: the native core only reads it (a deep copy of a
+    large team's robot dicts used to cost more than the run's whole set-up)."""
     if isinstance(s, Scenario):
-        return s.to_dict()
+        return s._d
     if isinstance(s, (str, pathlib.Path)):
-        return Scenario.from_file(s).to_dict()
-    return dict(s)
+        return Scenario.from_file(s)._d
+    return s if isinstance(s, dict) else dict(s)
 
 
 class ProgressBar:
@@ -60,7 +64,7 @@ def run(scenario: ScenarioLike, progress: Union[bool, Callable[[int, int], Any],
     cb: Callable[[int, int], Any] | None
     if progress is None:
         steps = float(d.get("duration_s", 0)) / float(d.get("dt_s", 1) or 1)
-        cb = ProgressBar(d.get("name") or "coop") if sys.stderr.isatty() and steps * len(d.get("robots", [])) > 2e6 else None
+        cb = ProgressBar(d.get("name") or "coop") if sys.stderr.isatty() and steps * count(d.get("robots", [])) > 2e6 else None
     elif progress is True:
         cb = ProgressBar(d.get("name") or "coop")
     elif progress is False:
@@ -74,14 +78,31 @@ def _run_quiet(d: dict) -> Result:
     return Result(_coop.run(d, None))
 
 
-def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None) -> list[Result]:
-    """Runs many scenarios, in order of the input. With an executor (any
-    ``concurrent.futures.Executor``: threads work well since the GIL is released; processes or
-    Dask's client for many machines) runs them concurrently. Determinism holds per scenario."""
+def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None, threads: int | None = None) -> list[Result]:
+    """Runs many scenarios and returns their results in the order of the input; each result is
+    bit-identical to that scenario's own :func:`run`.
+
+    Without an executor the whole list runs in one native call: every scenario is read and
+    validated first (a bad one raises :class:`coop.ScenarioError` whose field starts with
+    ``scenarios[i].``, before anything runs), then they run with the GIL released, ``threads``
+    at a time (default: one per core), each serially inside (its ``execution.threads`` does not
+    apply in a batch; for a few large teams, :func:`run` them one by one instead). Ctrl-C stops
+    the batch within a progress tick of every running scenario.
+
+    With an executor (any ``concurrent.futures.Executor``: processes, or Dask's client for many
+    machines) each scenario is submitted to it as its own :func:`run`; ``threads`` must then be
+    left out."""
     ds = [_as_dict(s) for s in scenarios]
-    for d in ds:  # fail fast, before anything runs
-        _coop.normalize(d)
+    if threads is not None and int(threads) < 0:
+        raise ValueError(f"threads must be ≥ 0 (0: one per core), got {threads}")
     if executor is None:
-        return [_run_quiet(d) for d in ds]
+        return [Result(r) for r in _coop.run_batch(ds, 0 if threads is None else int(threads))]
+    if threads is not None:
+        raise TypeError("threads applies to native batches only; the executor decides its own parallelism")
+    for i, d in enumerate(ds):  # fail fast, before anything runs
+        try:
+            _coop.normalize(d)
+        except ScenarioError as e:
+            raise ScenarioError(f"scenarios[{i}].{e.field}", e.reason) from None
     futures = [executor.submit(_run_quiet, d) for d in ds]
     return [f.result() for f in futures]

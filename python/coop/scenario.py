@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from . import _coop
+from .robots import count
 
 
 class Payload:
@@ -117,14 +118,16 @@ def Record(every: int = 1, channels: Sequence[str] | None = None, max_bytes: int
 
 
 class Scenario:
-    """One run. Keyword arguments are the scenario file's top-level keys."""
+    """One run. Keyword arguments are the scenario file's top-level keys; ``robots`` is a list
+    of robot dicts or, for force robots, columns of arrays (:func:`coop.robots.arrays`)."""
 
-    def __init__(self, payload: dict, robots: list[dict], algorithm: dict, duration_s: float, dt_s: float,
+    def __init__(self, payload: dict, robots: list[dict] | dict, algorithm: dict, duration_s: float, dt_s: float,
                  graph: dict | None = None, noise: dict | None = None, channel: dict | None = None,
                  rounds_per_step: int = 1, initial: dict | None = None, friction: dict | None = None,
                  obstacles: Sequence[dict] = (), seed: int = 0, record: dict | None = None,
                  execution: dict | None = None, name: str = "", grasp: dict | None = None) -> None:
-        d: dict[str, Any] = {"name": name, "payload": payload, "robots": list(robots), "algorithm": algorithm,
+        d: dict[str, Any] = {"name": name, "payload": payload, "robots": robots if isinstance(robots, dict) else list(robots),
+                             "algorithm": algorithm,
                              "duration_s": float(duration_s), "dt_s": float(dt_s), "rounds_per_step": int(rounds_per_step),
                              "seed": int(seed), "obstacles": list(obstacles)}
         for key, val in (("graph", graph), ("noise", noise), ("channel", channel), ("initial", initial),
@@ -149,6 +152,8 @@ class Scenario:
         return cls.from_dict(d)
 
     def to_dict(self) -> dict:
+        """A deep copy of the scenario dict, yours to change (``coop.run`` reads the scenario
+        without copying it: the native core never changes its input)."""
         return copy.deepcopy(self._d)
 
     def replace(self, **changes: Any) -> "Scenario":
@@ -170,7 +175,7 @@ class Scenario:
 
     @property
     def n(self) -> int:
-        return len(self._d["robots"])
+        return count(self._d["robots"])
 
     def graph_edges(self) -> tuple[int, list[tuple[int, int]], bool]:
         """(n, edges, connected) of the graph this scenario builds."""
