@@ -160,6 +160,12 @@ def _reproduce_arms(args: argparse.Namespace, module: str) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    from . import bench
+
+    return bench.main(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m coop", description="coop: decentralized cooperative manipulation")
     p.add_argument("--progress", action="store_true", help="draw a progress bar on stderr")
@@ -174,9 +180,19 @@ def main(argv: list[str] | None = None) -> int:
     rp.add_argument("paper", help="berman, franchi, el-observer or predictive-adaptive")
     rp.add_argument("--json", action="store_true", help="print the figures as JSON")
     rp.add_argument("--figures", help="also write each run's figure into this directory")
+    b = sub.add_parser("bench", help="time the benchmark workloads through coop.run and coop.sweep")
+    b.add_argument("--json", action="store_true", help="print one JSON object (progress lines go to stderr with -v)")
+    b.add_argument("--quick", action="store_true", help="n ≤ 10⁴ and fewer steps: under 3 minutes on 2 cores")
+    b.add_argument("--out", help="also write the JSON report to this file")
+    b.add_argument("-v", "--verbose", action="store_true", help="with --json, progress lines on stderr")
+    # For tests and quick looks: cap the team size, fix the timed steps, shrink the batch.
+    b.add_argument("--max-n", type=int, help=argparse.SUPPRESS)
+    b.add_argument("--steps", type=int, help=argparse.SUPPRESS)
+    b.add_argument("--batch-scenarios", type=int, help=argparse.SUPPRESS)
+    b.add_argument("--workloads", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     try:
-        return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce}[args.cmd](args)
+        return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce, "bench": cmd_bench}[args.cmd](args)
     except (CoopError, OSError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
