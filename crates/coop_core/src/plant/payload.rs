@@ -277,12 +277,23 @@ impl PayloadPlant {
         let mut tau_sum = 0.0;
         // One rotation for every robot (what `point_in_world` computes, robot by robot).
         let rot = Rotation2::new(snap.angle_rad);
+        // What `add_force_at_point` accumulates for each robot, with its arithmetic (force,
+        // and (p − com) × f, skipped for a zero force), handed to rapier once: the same bits
+        // as one call per robot, without a call per robot.
+        let com = to_rapier(&snap.com_in_world);
+        let (mut user_force, mut user_torque) = (rapier2d_f64::math::Vector::ZERO, 0.0);
         for (m, f) in self.mounts.iter().zip(forces_in_world) {
             let p = snap.origin_in_world + rot * m.attach_in_body;
-            b.add_force_at_point(to_rapier(f), to_rapier(&p), true);
+            if f.x != 0.0 || f.y != 0.0 {
+                let (fr, r) = (to_rapier(f), to_rapier(&p) - com);
+                user_force += fr;
+                user_torque += r.x * fr.y - r.y * fr.x;
+            }
             f_sum += f;
             tau_sum += perp(&(p - snap.com_in_world)).dot(f);
         }
+        b.add_force(user_force, true);
+        b.add_torque(user_torque, true);
         if !self.friction.is_zero() {
             let (f, tau) = self.friction.wrench(&StepState {
                 v_com_in_world: snap.v_com_in_world,
