@@ -53,8 +53,14 @@ class NetworkStats:
         self._series = series
         self.steps = steps
         self.rounds_per_step = rounds
-        for i, f in enumerate(self.fields):
-            setattr(self, f, totals[:, i])
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        """One counter of every robot, (n,): ``bytes_sent``, ``msgs_dropped``, … (see ``fields``).
+        Sliced when asked: a sweep of many small runs should not pay for eight views each."""
+        fields = self.__dict__.get("fields")
+        if fields is None or name not in fields:
+            raise AttributeError(name)
+        return self.totals[:, fields.index(name)]
 
     @property
     def series(self) -> np.ndarray:
@@ -94,7 +100,9 @@ class Result:
         pl = {k: data[f"payload_{k}"] for k in ("pose", "com", "twist") if f"payload_{k}" in data}
         self.payload = _Channel(**pl)
         rb = {k: data[f"robot_{k}"] for k in ("pos", "force", "vel") if f"robot_{k}" in data}
-        rb["alive"] = data["alive"].astype(bool) if data["alive"].dtype != bool else data["alive"]
+        alive = data["alive"]
+        # The core's 0/1 bytes seen as booleans, without a copy.
+        rb["alive"] = alive.view(bool) if alive.dtype == np.uint8 else alive.astype(bool, copy=False)
         self.robots = _Channel(**rb)
         self.arms = _Channel(**{k: data[v] for k, v in _ARM_KEYS.items() if v in data})
         self.network = NetworkStats(data["net_totals"], list(data["net_fields"]), data.get("network"),
