@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import coop
-from coop.paper import berman, franchi
+from coop.paper import berman, el_observer, franchi
 
 from test_robot_arrays import ALL, assert_same_bits
 
@@ -25,7 +25,8 @@ def scenarios():
         channel=coop.Channel(drop_prob=0.2, latency_rounds=2), duration_s=2.0, dt_s=0.01, seed=5, record=ALL)
     tr = berman.scenario(3, duration_s=1.0).replace(noise=coop.Noise(velocity_std_m_s=0.01), record=ALL,
                                                     execution={"threads": 2, "parallel_min_robots": 0})
-    return [fr, cons, tr] + [fr.replace(seed=s) for s in (2, 3)]
+    arms = el_observer.scenario("interaction", duration_s=0.05)
+    return [fr, cons, tr, arms] + [fr.replace(seed=s) for s in (2, 3)]
 
 
 @pytest.mark.parametrize("threads", [None, 1, 2])

@@ -62,7 +62,8 @@ class Plan:
     batch_robots: int = 4
     batch_steps: int = 100
     setup_sizes: tuple[int, ...] = (1_000, 10_000, 100_000)
-    repeats_below: int = 1_000_000
+    #: Best of 3 repeats for configurations of fewer robot-steps than this, else 1.
+    repeats_below: int = 3_000_000
     quick: bool = False
 
 
@@ -130,12 +131,19 @@ def _bytes_sent(res: Result) -> float:
     return float(res.network.totals[:, res.network.fields.index("bytes_sent")].sum())
 
 
+def timed_steps(n: int, warm: int, robot_steps: int) -> int:
+    """N2 − N1: ``robot_steps`` robot-steps, and no fewer steps than the warm-up (both timed runs
+    play it, so the difference must outweigh its noise), except that a huge team plays at most
+    2·10⁷ robot-steps more (10⁶ robots: 20 steps); between 5 and 20 000 steps."""
+    return int(min(20_000, max(5, robot_steps // n, min(warm, 20_000_000 // n))))
+
+
 def time_config(workload: str, n: int, threads: int, physics: bool, plan: Plan) -> dict[str, Any]:
     info = _coop.workload_info(workload)
     d = _coop.workload_scenario(workload, n, physics, threads)
     d["record"] = dict(d["record"], channels=["estimates"])
     warm = int(info["warmup_steps"])
-    diff = plan.steps if plan.steps is not None else int(min(20_000, max(5, plan.robot_steps // n)))
+    diff = plan.steps if plan.steps is not None else timed_steps(n, warm, plan.robot_steps)
     n1 = max(1, diff // 4)
     n2 = n1 + diff
     repeats = 3 if (warm + n2) * n < plan.repeats_below else 1
