@@ -8,7 +8,8 @@ collector on): 1 step; W + N1 steps; W + N2 steps, where W is the workload's war
 estimators are running after it). Then
 
 - ``ns_per_robot_step`` = (t(W + N2) − t(W + N1)) / (N2 − N1) / n: set-up, warm-up and the
-  conversions in and out cancel;
+  conversions in and out cancel (N2 − N1 ≥ W, grown until the difference is long enough to
+  outweigh the runs' noise, see :class:`Plan`);
 - ``setup_ns_per_robot`` = (t(1) − one step) / n: what ``coop.run`` costs besides stepping;
 - ``bytes_sent_per_robot_step`` from the network totals of the same two runs, likewise;
 - ``state_bytes_per_robot``: the mean of ``Result.state_bytes`` (the agents' own state);
@@ -62,6 +63,9 @@ class Plan:
     batch_robots: int = 4
     batch_steps: int = 100
     setup_sizes: tuple[int, ...] = (1_000, 10_000, 100_000)
+    #: The timed difference t(W + N2) − t(W + N1) is at least this long (N2 − N1 grows ×4 until
+    #: it is, or until it is a quarter of t(W + N1), up to :func:`max_steps`).
+    min_diff_s: float = 0.2
     #: Best of 3 repeats for configurations of fewer robot-steps than this, else 1.
     repeats_below: int = 3_000_000
     quick: bool = False
@@ -69,7 +73,7 @@ class Plan:
 
 def quick_plan() -> Plan:
     """Under 3 minutes on a 2-core machine: n ≤ 10⁴ (franchi's phases n ≤ 100), fewer steps."""
-    return Plan(sizes=(10, 100, 1_000, 10_000), robot_steps=200_000, quick=True)
+    return Plan(sizes=(10, 100, 1_000, 10_000), robot_steps=200_000, min_diff_s=0.03, quick=True)
 
 
 def machine() -> dict[str, Any]:
@@ -132,10 +136,15 @@ def _bytes_sent(res: Result) -> float:
 
 
 def timed_steps(n: int, warm: int, robot_steps: int) -> int:
-    """N2 − N1: ``robot_steps`` robot-steps, and no fewer steps than the warm-up (both timed runs
-    play it, so the difference must outweigh its noise), except that a huge team plays at most
-    2·10⁷ robot-steps more (10⁶ robots: 20 steps); between 5 and 20 000 steps."""
-    return int(min(20_000, max(5, robot_steps // n, min(warm, 20_000_000 // n))))
+    """The first N2 − N1: ``robot_steps`` robot-steps, and no fewer steps than the warm-up (both
+    timed runs play it, so the difference must outweigh its noise); 5 … :func:`max_steps`."""
+    return int(min(max_steps(n), max(5, robot_steps // n, warm)))
+
+
+def max_steps(n: int) -> int:
+    """The most N2 − N1 grows to: 20 000 steps, and 2·10⁷ robot-steps for a huge team (10⁶
+    robots: 20 steps)."""
+    return int(max(5, min(20_000, 20_000_000 // n)))
 
 
 def time_config(workload: str, n: int, threads: int, physics: bool, plan: Plan) -> dict[str, Any]:
@@ -144,12 +153,17 @@ def time_config(workload: str, n: int, threads: int, physics: bool, plan: Plan) 
     d["record"] = dict(d["record"], channels=["estimates"])
     warm = int(info["warmup_steps"])
     diff = plan.steps if plan.steps is not None else timed_steps(n, warm, plan.robot_steps)
-    n1 = max(1, diff // 4)
-    n2 = n1 + diff
-    repeats = 3 if (warm + n2) * n < plan.repeats_below else 1
+    while True:
+        n1 = max(1, diff // 4)
+        n2 = n1 + diff
+        repeats = 3 if (warm + n2) * n < plan.repeats_below else 1
+        t_a, res_a = _timed(d, warm + n1, repeats)
+        t_b, res_b = _timed(d, warm + n2, repeats)
+        # A difference too small beside the runs themselves is noise: time more steps.
+        if plan.steps is not None or diff >= max_steps(n) or t_b - t_a >= max(plan.min_diff_s, 0.25 * t_a):
+            break
+        diff = min(max_steps(n), diff * 4)
     t_1, _ = _timed(d, 1, repeats)
-    t_a, res_a = _timed(d, warm + n1, repeats)
-    t_b, res_b = _timed(d, warm + n2, repeats)
     step_s = max(t_b - t_a, 0.0) / diff
     ok, why = working(workload, res_b)
     return {
@@ -244,6 +258,8 @@ def report(plan: Plan, log: Any = None) -> dict[str, Any]:
 
 def main(args: Any) -> int:
     plan = quick_plan() if args.quick else Plan()
+    if args.sizes:
+        plan.sizes = tuple(int(v) for v in args.sizes.split(","))
     if args.max_n is not None:
         plan.sizes = tuple(n for n in plan.sizes if n <= args.max_n) or (args.max_n,)
         plan.setup_sizes = tuple(n for n in plan.setup_sizes if n <= args.max_n) or (args.max_n,)

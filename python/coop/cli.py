@@ -190,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--steps", type=int, help=argparse.SUPPRESS)
     b.add_argument("--batch-scenarios", type=int, help=argparse.SUPPRESS)
     b.add_argument("--workloads", help=argparse.SUPPRESS)
+    b.add_argument("--sizes", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     try:
         return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce, "bench": cmd_bench}[args.cmd](args)

@@ -1,7 +1,8 @@
 //! `coop._coop`: the thin pyo3 layer over coop_core. Scenarios come in as Python dicts (robots
-//! optionally as numpy columns, see `input`), results leave as numpy arrays handed over without
-//! a copy. Nothing here computes anything
-//! that coop_core does not; see DESIGN.md ("pure Rust function first, thin wrapper second").
+//! optionally as numpy columns, see `input`), one at a time (`run`) or many in one call
+//! (`batch`); results leave as numpy arrays handed over without a copy, their metadata kept
+//! native until asked for (`results`). Nothing here computes anything that coop_core does not;
+//! see DESIGN.md ("pure Rust function first, thin wrapper second").
 
 mod batch;
 mod depy;
