@@ -3,7 +3,7 @@
 
 use super::World;
 use super::io::{Io, RobotIo};
-use crate::agent::{ArmSense, Command, Local};
+use crate::agent::{ArmSense, Local};
 use crate::model::MAX_DOF;
 use crate::net::Layout;
 use crate::plant::BodySnapshot;
@@ -53,12 +53,6 @@ impl ArmWorld {
     }
 }
 
-fn tau_of(cmd: &Command) -> [f64; MAX_DOF] {
-    match cmd {
-        Command::Generalized(u) => *u,
-        Command::Idle | Command::Force(_) => [0.0; MAX_DOF],
-    }
-}
 
 impl World for ArmWorld {
     fn begin_step(&mut self, _alive: &[bool], _oracle: bool) {
@@ -97,7 +91,7 @@ impl World for ArmWorld {
                 q,
                 qd,
                 wrench_on_load: wrench,
-                tau_applied: tau_of(io.cmd),
+                tau_applied: io.tau.copied().unwrap_or([0.0; MAX_DOF]),
             }),
         }
     }
@@ -114,13 +108,13 @@ impl World for ArmWorld {
         s.tip_vels.clear();
         s.forces.clear();
         for (i, r) in self.readings.iter().enumerate().take(n) {
-            let cmd = &io.cmd[self.layout.pos_of(i as u32)];
+            let tau = io.tau[self.layout.pos_of(i as u32)];
             let pad = |out: &mut Vec<f64>, v: &[f64; MAX_DOF]| {
                 out.extend((0..MAX_DOF).map(|k| if k < r.dof { v[k] } else { f64::NAN }));
             };
             pad(&mut s.q, &r.q);
             pad(&mut s.qd, &r.qd);
-            pad(&mut s.tau, &tau_of(cmd));
+            pad(&mut s.tau, &tau);
             let h = self.plant.wrist_wrench(i);
             s.wrench.extend_from_slice(&h);
             s.forces.push(Vector2::new(h[0], h[1]));
@@ -153,7 +147,7 @@ impl World for ArmWorld {
 
     fn step(&mut self, io: &Io) {
         for (i, t) in self.tau.iter_mut().enumerate() {
-            *t = tau_of(&io.cmd[self.layout.pos_of(i as u32)]);
+            *t = io.tau[self.layout.pos_of(i as u32)];
         }
         if self.physics {
             self.plant.apply_and_step(&self.tau);

@@ -9,7 +9,7 @@
 //! round reads them when the latency is one round); with R = 0, sensing and acting are one pass.
 
 use super::World;
-use super::io::{Io, Liveness, RobotIo};
+use super::io::{Io, Liveness, RobotIo, force_of, tau_of};
 use super::reports::collect_reports;
 use super::{Progress, RunOutput};
 use crate::agent::{Agent, Command, probe_width};
@@ -41,7 +41,8 @@ struct UnitItem<'a, A: Agent> {
     /// The unit's robots' edge states, in position-CSR order from edge index `edge_base`.
     edges: &'a mut [A::Edge],
     edge_base: usize,
-    cmd: &'a mut [Command],
+    force: &'a mut [Vector2<f64>],
+    tau: &'a mut [[f64; crate::model::MAX_DOF]],
     v_meas: &'a mut [Vector2<f64>],
     /// Empty without sensor noise.
     rng: &'a mut [ChaCha8Rng],
@@ -60,27 +61,29 @@ fn split_units<'a, A: Agent>(
     let unit = topo.unit();
     let n = agents.len();
     let mut rng = io.rng.chunks_mut(unit);
+    let mut force = io.force.chunks_mut(unit);
+    let mut tau = io.tau.chunks_mut(unit);
     let mut probe_rows = probes.chunks_mut((unit * width).max(1));
     let mut edges_rest = edges;
     agents
         .chunks_mut(unit)
-        .zip(io.cmd.chunks_mut(unit))
         .zip(io.v_meas.chunks_mut(unit))
         .enumerate()
-        .map(|(u, ((agents, cmd), v_meas))| {
+        .map(|(u, (agents, v_meas))| {
             let start = u * unit;
             let edge_base = topo.edges_of(start).start;
             let edge_end = topo.edges_of((start + unit).min(n) - 1).end;
             let (edges, rest) = std::mem::take(&mut edges_rest).split_at_mut(edge_end - edge_base);
             edges_rest = rest;
-            (start, edge_base, edges, agents, cmd, v_meas)
+            (start, edge_base, edges, agents, v_meas)
         })
-        .map(|(start, edge_base, edges, agents, cmd, v_meas)| UnitItem {
+        .map(|(start, edge_base, edges, agents, v_meas)| UnitItem {
             start,
             agents,
             edges,
             edge_base,
-            cmd,
+            force: force.next().unwrap_or_default(),
+            tau: tau.next().unwrap_or_default(),
             v_meas,
             rng: rng.next().unwrap_or_default(),
             probes: if width > 0 {
@@ -113,7 +116,8 @@ impl<A: Agent> UnitItem<'_, A> {
             return;
         }
         let io = RobotIo {
-            cmd: &mut self.cmd[local],
+            force: self.force.get(local),
+            tau: self.tau.get(local),
             v_meas: if s.recorded {
                 Some(&mut self.v_meas[local])
             } else {
@@ -132,7 +136,12 @@ impl<A: Agent> UnitItem<'_, A> {
         let r = s.topo.edges_of(self.start + local);
         let agent = &mut self.agents[local];
         let edges = &mut self.edges[r.start - self.edge_base..r.end - self.edge_base];
-        self.cmd[local] = if alive { agent.act(edges) } else { Command::Idle };
+        let cmd = if alive { agent.act(edges) } else { Command::Idle };
+        if let Some(f) = self.force.get_mut(local) {
+            *f = force_of(&cmd);
+        } else if let Some(t) = self.tau.get_mut(local) {
+            *t = tau_of(&cmd);
+        }
         if s.recorded && s.width > 0 {
             let row = &mut self.probes[local * s.width..(local + 1) * s.width];
             if alive {
@@ -227,7 +236,7 @@ impl<A: Agent, W: World> Engine<A, W> {
         Ok(Self {
             edges,
             topo,
-            io: Io::new(n, spec.seed, &spec.noise, &layout),
+            io: Io::new(n, spec.seed, &spec.noise, &layout, plan.arms.is_some()),
             live: Liveness::new(n, &spec.channel, &layout),
             rec: Recording::new(n, &spec.record, &A::probe_specs(n)),
             probes: vec![0.0; n * width],

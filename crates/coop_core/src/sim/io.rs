@@ -3,6 +3,7 @@
 
 use crate::agent::Command;
 use crate::ids::{Stream, rng_for};
+use crate::model::MAX_DOF;
 use crate::net::{ChannelModel, Layout};
 use crate::scenario::NoiseSpec;
 use nalgebra::Vector2;
@@ -10,8 +11,11 @@ use rand_chacha::ChaCha8Rng;
 
 /// Flat per-robot I/O of the loop, indexed by position.
 pub(crate) struct Io {
-    /// The command of the step just acted (the plant applies it; the robot senses it back).
-    pub(crate) cmd: Vec<Command>,
+    /// What the world keeps of the command of the step just acted (the plant applies it; the
+    /// robot senses it back): a force for force robots (`tau` empty), a generalized force for
+    /// manipulators (`force` empty) — 16 or 40 bytes a robot, not a 48-byte `Command`.
+    pub(crate) force: Vec<Vector2<f64>>,
+    pub(crate) tau: Vec<[f64; MAX_DOF]>,
     /// The velocity each robot measured at a recorded step (force robots; `robot_vel`).
     pub(crate) v_meas: Vec<Vector2<f64>>,
     /// Sensor noise streams, one per robot (empty when the scenario has no sensor noise: the
@@ -20,9 +24,10 @@ pub(crate) struct Io {
 }
 
 impl Io {
-    pub(crate) fn new(n: usize, seed: u64, noise: &NoiseSpec, layout: &Layout) -> Self {
+    pub(crate) fn new(n: usize, seed: u64, noise: &NoiseSpec, layout: &Layout, arms: bool) -> Self {
         Self {
-            cmd: vec![Command::Idle; n],
+            force: if arms { Vec::new() } else { vec![Vector2::zeros(); n] },
+            tau: if arms { vec![[0.0; MAX_DOF]; n] } else { Vec::new() },
             v_meas: vec![Vector2::zeros(); n],
             rng: if noise.is_zero() {
                 Vec::new()
@@ -35,15 +40,36 @@ impl Io {
     }
 
     pub(crate) fn heap_bytes(&self) -> usize {
-        self.cmd.capacity() * std::mem::size_of::<Command>()
+        self.force.capacity() * 16
+            + self.tau.capacity() * 8 * MAX_DOF
             + self.v_meas.capacity() * 16
             + self.rng.capacity() * std::mem::size_of::<ChaCha8Rng>()
     }
 }
 
+/// The force of a command (zero unless it is a force).
+#[inline]
+pub(crate) fn force_of(cmd: &Command) -> Vector2<f64> {
+    match cmd {
+        Command::Force(f) => *f,
+        Command::Idle | Command::Generalized(_) => Vector2::zeros(),
+    }
+}
+
+/// The generalized force of a command (zero unless it is one).
+#[inline]
+pub(crate) fn tau_of(cmd: &Command) -> [f64; MAX_DOF] {
+    match cmd {
+        Command::Generalized(u) => *u,
+        Command::Idle | Command::Force(_) => [0.0; MAX_DOF],
+    }
+}
+
 /// One robot's I/O during its turn.
 pub(crate) struct RobotIo<'a> {
-    pub(crate) cmd: &'a mut Command,
+    /// Last step's force (force robots) or generalized force (manipulators).
+    pub(crate) force: Option<&'a Vector2<f64>>,
+    pub(crate) tau: Option<&'a [f64; MAX_DOF]>,
     /// `Some` on recorded steps only.
     pub(crate) v_meas: Option<&'a mut Vector2<f64>>,
     /// `Some` when the scenario has sensor noise.

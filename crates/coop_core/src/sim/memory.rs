@@ -55,7 +55,8 @@ fn parts<A: Agent>(plan: &Plan, heap_per_robot: u64, world_per_robot: u64) -> Me
         spec.execution.wire_roundtrip,
     );
     let noise = if spec.noise.is_zero() { 0 } else { 320 };
-    let io = n * (std::mem::size_of::<crate::agent::Command>() as u64 + 16 + noise);
+    let command = if plan.arms.is_some() { 8 * crate::model::MAX_DOF as u64 } else { 16 };
+    let io = n * (command + 16 + noise);
     let probes = n * width * 8 * if permuted { 2 } else { 1 };
     let plan_bytes = n * (std::mem::size_of::<RobotSpec>() as u64 + 24 + 4) + 4 * e;
     let (_, _, recording) = recording_bytes(spec);

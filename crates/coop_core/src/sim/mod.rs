@@ -88,8 +88,9 @@ fn build_session(plan: &Plan) -> Result<Session, CoreError> {
     let n = plan.n() as u32;
     match &plan.spec.algorithm {
         AlgorithmSpec::TransportPi(gains) => {
+            let shared = TransportPiAgent::shared(*gains, plan.spec.dt_s);
             let agents = (0..n)
-                .map(|i| TransportPiAgent::new(&agent_context(plan, i), *gains))
+                .map(|i| TransportPiAgent::new(&agent_context(plan, i), &shared))
                 .collect();
             Session::with_agents(plan, agents)
         }

@@ -3,7 +3,7 @@
 
 use super::World;
 use super::io::{Io, RobotIo};
-use crate::agent::{Command, Local, Oracle};
+use crate::agent::{Local, Oracle};
 use crate::net::Layout;
 use crate::plant::{BodySnapshot, PayloadPlant, PlantConfig};
 use crate::record::Recording;
@@ -54,13 +54,6 @@ impl PayloadWorld {
     }
 }
 
-fn force_of(cmd: &Command) -> Vector2<f64> {
-    match cmd {
-        Command::Force(f) => *f,
-        Command::Idle | Command::Generalized(_) => Vector2::zeros(),
-    }
-}
-
 pub(crate) fn gaussian2(rng: &mut ChaCha8Rng) -> Vector2<f64> {
     use rand::RngExt;
     Vector2::new(rng.sample(StandardNormal), rng.sample(StandardNormal))
@@ -86,7 +79,7 @@ impl World for PayloadWorld {
     fn sense(&self, p: usize, step: u64, t_s: f64, io: RobotIo<'_>, noise: &NoiseSpec) -> Local {
         let point = self.point(p);
         let mut v = self.snap.velocity_at(&point);
-        let mut f = force_of(io.cmd);
+        let mut f = io.force.copied().unwrap_or_else(Vector2::zeros);
         if let Some(rng) = io.rng {
             if noise.velocity_std_m_s > 0.0 {
                 v += noise.velocity_std_m_s * gaussian2(rng);
@@ -115,7 +108,7 @@ impl World for PayloadWorld {
         self.vels.clear();
         for id in 0..n {
             let p = self.layout.pos_of(id as u32);
-            self.forces.push(force_of(&io.cmd[p]));
+            self.forces.push(io.force[p]);
             self.points.push(self.point(p));
             self.vels.push(io.v_meas[p]);
         }
@@ -132,7 +125,7 @@ impl World for PayloadWorld {
         let n = self.attach.len();
         self.forces.clear();
         self.forces
-            .extend((0..n).map(|id| force_of(&io.cmd[self.layout.pos_of(id as u32)])));
+            .extend((0..n).map(|id| io.force[self.layout.pos_of(id as u32)]));
         self.plant.apply_and_step(&self.forces);
     }
 

@@ -3,6 +3,7 @@
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
 use crate::net::{Inbox, Outbox};
 use nalgebra::Vector2;
+use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 /// Gains and the one piece of task knowledge each robot has: the desired velocity (speed along
@@ -26,18 +27,25 @@ pub struct TransportPiGains {
 /// rectangle rule including the current sample: σ_n = σ_{n−1} + e_n dt.
 #[derive(Debug, Clone)]
 pub struct TransportPiAgent {
-    gains: TransportPiGains,
-    dt_s: f64,
+    /// The gains and dt, identical at every robot: kept once for the team.
+    sh: Arc<(TransportPiGains, f64)>,
     v_meas_in_world: Vector2<f64>,
     integral_m: Vector2<f64>,
 }
 
 impl TransportPiAgent {
+    /// The team's shared constants: the gains and the control period.
     #[must_use]
-    pub fn new(ctx: &AgentContext, gains: TransportPiGains) -> Self {
+    pub fn shared(gains: TransportPiGains, dt_s: f64) -> Arc<(TransportPiGains, f64)> {
+        Arc::new((gains, dt_s))
+    }
+
+    /// A robot from its own context and the team's gains ([`TransportPiAgent::shared`]).
+    #[must_use]
+    pub fn new(ctx: &AgentContext, sh: &Arc<(TransportPiGains, f64)>) -> Self {
+        debug_assert_eq!(ctx.dt_s, sh.1, "the team's dt is the robot's");
         Self {
-            gains,
-            dt_s: ctx.dt_s,
+            sh: Arc::clone(sh),
             v_meas_in_world: Vector2::zeros(),
             integral_m: Vector2::zeros(),
         }
@@ -78,9 +86,10 @@ impl Agent for TransportPiAgent {
     fn exchange(&mut self, _edges: &mut [()], _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
 
     fn act(&mut self, _edges: &mut [()]) -> Command {
-        let e = Vector2::from(self.gains.v_des_m_s) - self.v_meas_in_world;
-        self.integral_m += e * self.dt_s;
-        Command::Force(Self::control_law(&self.gains, &e, &self.integral_m))
+        let (gains, dt_s) = &*self.sh;
+        let e = Vector2::from(gains.v_des_m_s) - self.v_meas_in_world;
+        self.integral_m += e * *dt_s;
+        Command::Force(Self::control_law(gains, &e, &self.integral_m))
     }
 
     fn probe(&self, _edges: &[()], out: &mut [f64]) {
