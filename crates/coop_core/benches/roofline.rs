@@ -26,6 +26,12 @@
 //!   (4 KiB pages — THP is `madvise` here and plain `Vec`s don't ask for it — so at the big
 //!   sizes it includes TLB misses, as the simulation's own allocations would).
 //!
+//! * `roofline/libm`: the transcendentals an estimator pays per robot-step, through the same libm
+//!   calls the simulation makes (`f64::sin_cos`, `f64::atan2`): a dependent chain (latency, as
+//!   inside one robot's update) and independent calls (throughput), ns per call. franchi's
+//!   pair trackers need 2 `sin_cos` and 1 `atan2` per neighbour per step, plus one `sin_cos`
+//!   for the turn of the body.
+//!
 //! Reading it against `scaling`: if a robot-step at n robots costs about the copy_stream
 //! ns/record for the same total state size (scaled by bytes per robot), the step is bandwidth
 //! bound and only less traffic helps; far above it, the cost is compute or latency (compare
@@ -243,12 +249,51 @@ fn pointer_chase(c: &mut Criterion) {
     g.finish();
 }
 
+fn libm(c: &mut Criterion) {
+    const CALLS: usize = 1 << 14;
+    let mut g = c.benchmark_group("roofline/libm");
+    g.sampling_mode(SamplingMode::Flat);
+    g.throughput(Throughput::Elements(CALLS as u64));
+    // Angles as an unwrapped tracker holds them: growing slowly through tens of radians.
+    let angles: Vec<f64> = (0..CALLS).map(|i| 0.37 + 0.0029 * i as f64).collect();
+    g.bench_function("sin_cos_chain", |b| {
+        b.iter(|| {
+            let mut a = black_box(0.3f64);
+            for _ in 0..CALLS {
+                let (s, c) = a.sin_cos();
+                a = 0.5 * (a + s + c) + 0.001;
+            }
+            a
+        });
+    });
+    g.bench_function("sin_cos_independent", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &a in black_box(&angles) {
+                let (s, c) = a.sin_cos();
+                acc += s + c;
+            }
+            acc
+        });
+    });
+    g.bench_function("atan2_independent", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &a in black_box(&angles) {
+                acc += (a * 0.01).atan2(1.0 - a * 0.001);
+            }
+            acc
+        });
+    });
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_millis(1200));
-    targets = triad_1t, triad_2t, copy_stream_1t, pointer_chase
+    targets = triad_1t, triad_2t, copy_stream_1t, pointer_chase, libm
 }
 criterion_main!(benches);
