@@ -64,8 +64,10 @@ class Plan:
     batch_steps: int = 100
     setup_sizes: tuple[int, ...] = (1_000, 10_000, 100_000)
     #: The timed difference t(W + N2) − t(W + N1) is at least this long (N2 − N1 grows ×4 until
-    #: it is, or until it is a quarter of t(W + N1), up to :func:`max_steps`).
+    #: it is, or until it is a quarter of t(W + N1), up to MAX_STEPS).
     min_diff_s: float = 0.2
+    #: ... but not beyond a run of this many seconds.
+    run_budget_s: float = 30.0
     #: Best of 3 repeats for configurations of fewer robot-steps than this, else 1.
     repeats_below: int = 3_000_000
     quick: bool = False
@@ -73,7 +75,7 @@ class Plan:
 
 def quick_plan() -> Plan:
     """Under 3 minutes on a 2-core machine: n ≤ 10⁴ (franchi's phases n ≤ 100), fewer steps."""
-    return Plan(sizes=(10, 100, 1_000, 10_000), robot_steps=200_000, min_diff_s=0.03, quick=True)
+    return Plan(sizes=(10, 100, 1_000, 10_000), robot_steps=200_000, min_diff_s=0.03, run_budget_s=5.0, quick=True)
 
 
 def machine() -> dict[str, Any]:
@@ -137,14 +139,12 @@ def _bytes_sent(res: Result) -> float:
 
 def timed_steps(n: int, warm: int, robot_steps: int) -> int:
     """The first N2 − N1: ``robot_steps`` robot-steps, and no fewer steps than the warm-up (both
-    timed runs play it, so the difference must outweigh its noise); 5 … :func:`max_steps`."""
-    return int(min(max_steps(n), max(5, robot_steps // n, warm)))
+    timed runs play it, so the difference must outweigh its noise) unless that is more than
+    2·10⁷ robot-steps (10⁶ robots: 20 steps); 5 … 20 000."""
+    return int(min(MAX_STEPS, max(5, robot_steps // n, min(warm, 20_000_000 // n))))
 
 
-def max_steps(n: int) -> int:
-    """The most N2 − N1 grows to: 20 000 steps, and 2·10⁷ robot-steps for a huge team (10⁶
-    robots: 20 steps)."""
-    return int(max(5, min(20_000, 20_000_000 // n)))
+MAX_STEPS = 20_000
 
 
 def time_config(workload: str, n: int, threads: int, physics: bool, plan: Plan) -> dict[str, Any]:
@@ -159,10 +159,14 @@ def time_config(workload: str, n: int, threads: int, physics: bool, plan: Plan) 
         repeats = 3 if (warm + n2) * n < plan.repeats_below else 1
         t_a, res_a = _timed(d, warm + n1, repeats)
         t_b, res_b = _timed(d, warm + n2, repeats)
-        # A difference too small beside the runs themselves is noise: time more steps.
-        if plan.steps is not None or diff >= max_steps(n) or t_b - t_a >= max(plan.min_diff_s, 0.25 * t_a):
+        # A difference too small beside the runs themselves is noise: time 4× the steps, if the
+        # longer run then stays within the budget.
+        step_est = (t_b - t_a) / diff if t_b > t_a else t_b / (warm + n2)
+        if (plan.steps is not None or diff >= MAX_STEPS
+                or t_b - t_a >= max(plan.min_diff_s, 0.25 * t_a)
+                or t_b + 3 * diff * step_est > plan.run_budget_s):
             break
-        diff = min(max_steps(n), diff * 4)
+        diff = min(MAX_STEPS, diff * 4)
     t_1, _ = _timed(d, 1, repeats)
     step_s = max(t_b - t_a, 0.0) / diff
     ok, why = working(workload, res_b)
@@ -206,7 +210,7 @@ def batch(plan: Plan, log: Any) -> dict[str, Any]:
         scs = [dict(base, seed=i) for i in range(s)]
         for mode, threads in (("sweep", 1), ("sweep", 2), ("run_loop", 1)):
             best = math.inf
-            for _ in range(3):
+            for _ in range(5):
                 t0 = time.perf_counter()
                 if mode == "sweep":
                     sweep(scs, threads=threads)
@@ -243,15 +247,17 @@ def report(plan: Plan, log: Any = None) -> dict[str, Any]:
     """Runs the whole benchmark and returns the JSON-ready report."""
     say = log or (lambda _msg: None)
     t0 = time.perf_counter()
-    out: dict[str, Any] = {"machine": machine(), "quick": plan.quick, "runs": []}
+    out: dict[str, Any] = {"machine": machine(), "quick": plan.quick}
+    # The small-scenario sections first, in a process that has not yet held 10⁶-robot runs.
+    out["batch"] = batch(plan, say)
+    out["setup"] = setup(plan, say)
+    out["runs"] = []
     for w, n, threads, physics in configurations(plan):
         row = time_config(w, n, threads, physics, plan)
         out["runs"].append(row)
         say(f"{w:<16} n={n:<8} threads={threads} physics={'on ' if physics else 'off'} "
             f"{row['ns_per_robot_step']:9.1f} ns/robot-step  set-up {row['setup_ns_per_robot']:8.0f} ns/robot  "
             f"{'working' if row['working'] else 'NOT WORKING: ' + row['check']}")
-    out["batch"] = batch(plan, say)
-    out["setup"] = setup(plan, say)
     out["wall_s"] = time.perf_counter() - t0
     return out
 
