@@ -106,6 +106,9 @@ fn coprime_offset(n: u32, target: u32) -> u32 {
         }
         a
     };
+    if n < 3 {
+        return 1;
+    }
     let target = target.clamp(1, n - 1);
     (target..n)
         .chain((1..target).rev())
@@ -213,9 +216,10 @@ pub fn scenario(w: Workload, n: usize, physics: bool, threads: u32) -> ScenarioS
             channels: vec![],
             ..RecordSpec::default()
         },
+        // The default threshold: small teams stay serial whatever `threads` says, as users'
+        // runs do.
         execution: ExecutionSpec {
             threads,
-            parallel_min_robots: 0,
             physics,
             ..ExecutionSpec::default()
         },
@@ -284,7 +288,7 @@ pub fn check(w: Workload, session: &Session) -> Result<String, String> {
             }
             if w == Workload::FranchiObserve {
                 let e = column("zc_excitation").ok_or("no probe zc_excitation")?;
-                if e.iter().any(|x| !(*x > 0.0)) {
+                if e.iter().any(|x| x.is_nan() || *x <= 0.0) {
                     return Err("the z_C observer has not run at every robot".into());
                 }
             }

@@ -182,7 +182,7 @@ impl<M: Clone> Outbox<'_, M> {
     pub fn send(&mut self, to: RobotId, msg: M) -> Result<(), RouteError> {
         match self.neighbors.binary_search(&to) {
             Ok(slot) => {
-                self.to_list();
+                self.switch_to_list();
                 self.push(slot as u32, msg);
                 Ok(())
             }
@@ -204,7 +204,7 @@ impl<M: Clone> Outbox<'_, M> {
             self.out.mode = Mode::Broadcast;
             return;
         }
-        self.to_list();
+        self.switch_to_list();
         for slot in 0..self.neighbors.len() {
             self.push(slot as u32, msg.clone());
         }
@@ -212,7 +212,7 @@ impl<M: Clone> Outbox<'_, M> {
 
     /// Switches this round's record to list mode (a broadcast already written becomes one
     /// entry per edge, in slot order, as if it had been sent edge by edge).
-    fn to_list(&mut self) {
+    fn switch_to_list(&mut self) {
         match self.out.mode {
             Mode::List => {}
             Mode::Empty => {

@@ -89,19 +89,17 @@ impl Plan {
         };
         let arms = arm_world(&spec, &plant)?;
         let steps = (spec.duration_s / spec.dt_s).round() as u64;
-        Ok(Self {
+        let plan = Self {
             spec,
             graph,
             plant,
             arms,
             steps,
             layout: Layout::identity(),
-        })
-        .map(Self::with_locality)
-        .and_then(|plan| {
-            crate::sim::memory::check(&plan)?;
-            Ok(plan)
-        })
+        }
+        .with_locality();
+        crate::sim::memory::check(&plan)?;
+        Ok(plan)
     }
 
     /// Chooses where the runtime stores each robot (see [`Locality`]): the graph order when

@@ -207,8 +207,13 @@ fn validate_robots(robots: &[RobotSpec]) -> R {
     }
     let arms = robots.iter().filter(|r| r.arm.is_some()).count();
     for (i, r) in robots.iter().enumerate() {
-        finite_all(&format!("robots[{i}].attach_m"), &r.attach_m)?;
-        non_negative(&format!("robots[{i}].mass_kg"), r.mass_kg)?;
+        // Field names are formatted only for a robot that fails (a team may be 10⁶ robots).
+        if !r.attach_m.iter().all(|v| v.is_finite()) {
+            finite_all(&format!("robots[{i}].attach_m"), &r.attach_m)?;
+        }
+        if !(r.mass_kg.is_finite() && r.mass_kg >= 0.0) {
+            non_negative(&format!("robots[{i}].mass_kg"), r.mass_kg)?;
+        }
         if arms > 0 && r.arm.is_none() {
             return err(
                 format!("robots[{i}].arm"),

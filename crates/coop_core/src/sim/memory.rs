@@ -76,11 +76,7 @@ fn parts<A: Agent>(plan: &Plan, heap_per_robot: u64, world_per_robot: u64) -> Me
 #[must_use]
 pub fn estimate(plan: &Plan) -> MemoryEstimate {
     let n = plan.n() as u64;
-    let d = if n == 0 {
-        0
-    } else {
-        2 * plan.graph.edge_count() as u64 / n
-    };
+    let d = (2 * plan.graph.edge_count() as u64).checked_div(n).unwrap_or(0);
     let latency = u64::from(plan.spec.channel.latency_rounds);
     // A manipulator is a rapier multibody (base, links, their colliders and joints).
     let arm = 16 << 10;

@@ -232,6 +232,22 @@ pub struct Session {
     pool: Option<rayon::ThreadPool>,
     /// What the scenario itself warns about, appended to the agents' reports at the end.
     warnings: Vec<String>,
+    n: usize,
+    parallel_min_robots: usize,
+}
+
+/// The pool a parallel run of `threads` worker threads runs on: `None` for rayon's global pool
+/// (or the pool the caller runs in) when it has that many threads or `threads` is 0 — starting
+/// a pool costs tens of microseconds, a short run's whole set-up.
+fn pool_for(threads: u32) -> Result<Option<rayon::ThreadPool>, CoreError> {
+    if threads == 0 || threads as usize == rayon::current_num_threads() {
+        return Ok(None);
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads as usize)
+        .build()
+        .map(Some)
+        .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))
 }
 
 /// A type-erased [`engine::Engine`].
@@ -289,12 +305,7 @@ impl Session {
                 .collect()
         };
         let pool = if parallel {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(exec.threads as usize)
-                    .build()
-                    .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?,
-            )
+            pool_for(exec.threads)?
         } else {
             None
         };
@@ -316,6 +327,8 @@ impl Session {
             inner,
             pool,
             warnings: Vec::new(),
+            n: plan.n(),
+            parallel_min_robots: exec.parallel_min_robots as usize,
         })
     }
 
@@ -328,20 +341,16 @@ impl Session {
         }
     }
 
-    /// Runs on `threads` worker threads from now on (1: serially; 0: one per core). Results do
-    /// not depend on it.
+    /// Runs on `threads` worker threads from now on (1: serially; 0: one per core), as a run
+    /// with `execution.threads = threads` would: teams below `execution.parallel_min_robots`
+    /// stay serial. Results do not depend on it.
     pub fn set_threads(&mut self, threads: u32) -> Result<(), CoreError> {
-        if threads == 1 {
+        if threads == 1 || self.n < self.parallel_min_robots {
             self.pool = None;
             self.inner.set_parallel(false);
             return Ok(());
         }
-        self.pool = Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads as usize)
-                .build()
-                .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?,
-        );
+        self.pool = pool_for(threads)?;
         self.inner.set_parallel(true);
         Ok(())
     }
