@@ -64,13 +64,13 @@ def scenario(kind: str, n: int, steps: int, threads: int) -> dict:
 
 
 WARMUP = {"consensus": 5, "transport_pi": 5, "franchi": 250}
-BUDGET = {"consensus": 2e6, "transport_pi": 6e6, "franchi": 4e5}
+BUDGET = {"consensus": 2e6, "transport_pi": 6e6, "franchi": 2e6}
 
 
 def timed(d: dict) -> tuple[float, coop.Result]:
     best = math.inf
     res = None
-    for _ in range(3):
+    for _ in range(3 if len(d["robots"]) <= 10_000 else 1):
         t0 = time.perf_counter()
         res = coop.run(d, progress=False)
         best = min(best, time.perf_counter() - t0)

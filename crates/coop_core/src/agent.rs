@@ -146,6 +146,21 @@ pub trait Agent: Send {
     }
 }
 
+/// Constants every robot of a team reads every step (an algorithm's gains and derived values),
+/// held once per run behind an `Arc` and padded to whole cache lines: nothing that is written
+/// during a step may share a line with them, or every robot's read of them would miss in
+/// the cache of a second thread (false sharing; measured: 2 threads slower than 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(align(128))]
+pub struct TeamConstants<T>(pub T);
+
+impl<T> std::ops::Deref for TeamConstants<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
 /// Total probe width of an agent type in a team of `n`.
 #[must_use]
 pub fn probe_width<A: Agent>(n: usize) -> usize {

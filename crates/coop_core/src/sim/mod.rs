@@ -27,6 +27,7 @@ use crate::scenario::{AlgorithmSpec, ExecutionSpec, NoiseSpec, Plan, ScenarioSpe
 use arm_world::ArmWorld;
 use payload_world::PayloadWorld;
 use rand::RngExt;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Told how far a run has got; returning `false` cancels it.
 pub trait Progress: Send {
@@ -229,25 +230,39 @@ pub struct Session {
     inner: Box<dyn Stepper>,
     /// The worker threads of a parallel run (owned by the session, so a run that is stepped in
     /// pieces keeps its pool).
-    pool: Option<rayon::ThreadPool>,
+    pool: Option<Arc<rayon::ThreadPool>>,
     /// What the scenario itself warns about, appended to the agents' reports at the end.
     warnings: Vec<String>,
     n: usize,
     parallel_min_robots: usize,
 }
 
-/// The pool a parallel run of `threads` worker threads runs on: `None` for rayon's global pool
-/// (or the pool the caller runs in) when it has that many threads or `threads` is 0 — starting
-/// a pool costs tens of microseconds, a short run's whole set-up.
-fn pool_for(threads: u32) -> Result<Option<rayon::ThreadPool>, CoreError> {
-    if threads == 0 || threads as usize == rayon::current_num_threads() {
-        return Ok(None);
+/// The pool a parallel run of `threads` worker threads runs on (0: one per core). Pools are made
+/// once per thread count and kept for the process (starting one costs tens of microseconds, a
+/// short run's whole set-up); a run plays its steps inside the pool (`install`), so each
+/// parallel section starts on a worker instead of waking the pool from outside.
+fn pool_for(threads: u32) -> Result<Arc<rayon::ThreadPool>, CoreError> {
+    static POOLS: OnceLock<Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>> = OnceLock::new();
+    let threads = if threads == 0 {
+        std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+    } else {
+        threads as usize
+    };
+    let mut pools = POOLS
+        .get_or_init(|| Mutex::new(Vec::new()))
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((_, p)) = pools.iter().find(|(t, _)| *t == threads) {
+        return Ok(Arc::clone(p));
     }
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads as usize)
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(move |i| format!("coop-{threads}-{i}"))
         .build()
-        .map(Some)
-        .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))
+        .map(Arc::new)
+        .map_err(|e| CoreError::Io(format!("cannot start worker threads: {e}")))?;
+    pools.push((threads, Arc::clone(&pool)));
+    Ok(pool)
 }
 
 /// A type-erased [`engine::Engine`].
@@ -305,7 +320,7 @@ impl Session {
                 .collect()
         };
         let pool = if parallel {
-            pool_for(exec.threads)?
+            Some(pool_for(exec.threads)?)
         } else {
             None
         };
@@ -350,7 +365,7 @@ impl Session {
             self.inner.set_parallel(false);
             return Ok(());
         }
-        self.pool = pool_for(threads)?;
+        self.pool = Some(pool_for(threads)?);
         self.inner.set_parallel(true);
         Ok(())
     }

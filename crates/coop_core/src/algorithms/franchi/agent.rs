@@ -35,8 +35,10 @@ use std::sync::Arc;
 pub const MIN_OBSERVABILITY: f64 = 1e-2;
 
 /// What every robot of a team holds identically: its copy of the algorithm's section and the
-/// constants derived from it. Kept once per run (an `Arc`), not once per robot: it is cold.
+/// constants derived from it. Kept once per run (an `Arc`), not once per robot, and on cache
+/// lines of its own (see [`crate::agent::TeamConstants`]).
 #[derive(Debug, Clone)]
+#[repr(align(128))]
 pub struct FranchiShared {
     spec: FranchiSpec,
     dt_s: f64,

@@ -1,6 +1,6 @@
 //! The robot controller of eqs. (3) and (39).
 
-use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
+use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec, TeamConstants};
 use crate::net::{Inbox, Outbox};
 use nalgebra::Vector2;
 use std::sync::Arc;
@@ -28,7 +28,7 @@ pub struct TransportPiGains {
 #[derive(Debug, Clone)]
 pub struct TransportPiAgent {
     /// The gains and dt, identical at every robot: kept once for the team.
-    sh: Arc<(TransportPiGains, f64)>,
+    sh: Arc<TeamConstants<(TransportPiGains, f64)>>,
     v_meas_in_world: Vector2<f64>,
     integral_m: Vector2<f64>,
 }
@@ -36,13 +36,13 @@ pub struct TransportPiAgent {
 impl TransportPiAgent {
     /// The team's shared constants: the gains and the control period.
     #[must_use]
-    pub fn shared(gains: TransportPiGains, dt_s: f64) -> Arc<(TransportPiGains, f64)> {
-        Arc::new((gains, dt_s))
+    pub fn shared(gains: TransportPiGains, dt_s: f64) -> Arc<TeamConstants<(TransportPiGains, f64)>> {
+        Arc::new(TeamConstants((gains, dt_s)))
     }
 
     /// A robot from its own context and the team's gains ([`TransportPiAgent::shared`]).
     #[must_use]
-    pub fn new(ctx: &AgentContext, sh: &Arc<(TransportPiGains, f64)>) -> Self {
+    pub fn new(ctx: &AgentContext, sh: &Arc<TeamConstants<(TransportPiGains, f64)>>) -> Self {
         debug_assert_eq!(ctx.dt_s, sh.1, "the team's dt is the robot's");
         Self {
             sh: Arc::clone(sh),
@@ -86,7 +86,7 @@ impl Agent for TransportPiAgent {
     fn exchange(&mut self, _edges: &mut [()], _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
 
     fn act(&mut self, _edges: &mut [()]) -> Command {
-        let (gains, dt_s) = &*self.sh;
+        let (gains, dt_s) = &self.sh.0;
         let e = Vector2::from(gains.v_des_m_s) - self.v_meas_in_world;
         self.integral_m += e * *dt_s;
         Command::Force(Self::control_law(gains, &e, &self.integral_m))
