@@ -242,7 +242,9 @@ pub struct Session {
 /// short run's whole set-up); a run plays its steps inside the pool (`install`), so each
 /// parallel section starts on a worker instead of waking the pool from outside.
 fn pool_for(threads: u32) -> Result<Arc<rayon::ThreadPool>, CoreError> {
-    static POOLS: OnceLock<Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>> = OnceLock::new();
+    /// (thread count, its pool).
+    type Pools = Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>;
+    static POOLS: OnceLock<Pools> = OnceLock::new();
     let threads = if threads == 0 {
         std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
     } else {
