@@ -14,8 +14,9 @@ off for consensus and transport_pi (their agents alone; older versions froze the
 ones move it at its constant twist, which neither algorithm notices) and on for franchi (older
 versions froze the load without physics, and franchi needs it to turn).
 
-Cost per robot-step = (t(W + N2) − t(W + N1)) / ((N2 − N1) n): set-up, warm-up W and the
-conversions cancel. Best of 3.
+Cost per robot-step = (t(W + N1 + D) − t(W + N1)) / (D n): set-up, warm-up W and the
+conversions cancel. D grows ×4 from its budget until the difference lasts at least 0.5 s and a
+quarter of the shorter run (set-up noise of a large team must not swamp it); best of 3.
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ BUDGET = {"consensus": 2e6, "transport_pi": 6e6, "franchi": 2e6}
 def timed(d: dict) -> tuple[float, coop.Result]:
     best = math.inf
     res = None
-    for _ in range(3 if len(d["robots"]) <= 10_000 else 1):
+    for _ in range(3):
         t0 = time.perf_counter()
         res = coop.run(d, progress=False)
         best = min(best, time.perf_counter() - t0)
@@ -79,9 +80,14 @@ def timed(d: dict) -> tuple[float, coop.Result]:
 
 def measure(kind: str, n: int, threads: int) -> dict:
     w = WARMUP[kind]
-    dn = max(int(BUDGET[kind] / n), 4)
-    t1, _ = timed(scenario(kind, n, w + dn, threads))
-    t2, res = timed(scenario(kind, n, w + 2 * dn, threads))
+    n1 = max(int(BUDGET[kind] / n), 4)
+    t1, _ = timed(scenario(kind, n, w + n1, threads))
+    dn = n1
+    while True:
+        t2, res = timed(scenario(kind, n, w + n1 + dn, threads))
+        if (t2 - t1 >= max(0.5, 0.25 * t1)) or dn >= 20_000:
+            break
+        dn *= 4
     ns = (t2 - t1) / (dn * n) * 1e9
     valid = res.estimates.get("valid")
     working = bool(valid is None or (valid[-1, :, 0].astype(int) & 1).all())
@@ -102,6 +108,8 @@ def main() -> int:
             if n > a.max_n:
                 continue
             for t in a.threads:
+                if kind == "franchi" and n > 10_000 and t != a.threads[0]:
+                    continue  # a minute per run on older versions: one thread count only
                 r = measure(kind, n, t)
                 print(json.dumps(r), file=sys.stderr)
                 runs.append(r)
