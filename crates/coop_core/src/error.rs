@@ -48,6 +48,9 @@ pub enum RouteError {
     InvalidChannel(String),
     #[error("round {now} played after round {last}: rounds must increase")]
     RoundOrder { now: u64, last: u64 },
+    /// The router's per-team storage could not be allocated (see [`AllocError`]).
+    #[error(transparent)]
+    OutOfMemory(AllocError),
 }
 
 /// Bytes that are not a valid wire envelope. Decoding never panics and never allocates from an
@@ -68,6 +71,35 @@ pub enum WireError {
     Payload(String),
 }
 
+/// A per-team allocation made while a run is set up that the allocator refused.
+///
+/// Validation estimates a run's memory and refuses one that will not fit (naming `robots`), but
+/// the estimate is an estimate: the few big allocations of a session (agents, message arenas,
+/// counters) are reserved fallibly, so a shortfall becomes this error — a Python
+/// `MemoryError` — instead of an abort that takes the interpreter with it.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("out of memory: cannot allocate {bytes} bytes for {what} (run fewer robots)")]
+pub struct AllocError {
+    pub what: &'static str,
+    pub bytes: u64,
+}
+
+/// A vector of `len` items made by `item`, its storage reserved fallibly (one exact
+/// reservation: no doubling, no second copy).
+pub(crate) fn try_vec<T>(
+    what: &'static str,
+    len: usize,
+    item: impl FnMut(usize) -> T,
+) -> Result<Vec<T>, AllocError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| AllocError {
+        what,
+        bytes: (len as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+    })?;
+    v.extend((0..len).map(item));
+    Ok(v)
+}
+
 /// Everything the core can fail with.
 #[derive(Debug, Error)]
 pub enum CoreError {
@@ -76,11 +108,24 @@ pub enum CoreError {
     #[error(transparent)]
     Graph(#[from] GraphError),
     #[error(transparent)]
-    Route(#[from] RouteError),
+    Route(RouteError),
     #[error(transparent)]
     Wire(#[from] WireError),
     #[error("{0}")]
     Io(String),
+    /// An allocation of the run's set-up failed (Python: `MemoryError`).
+    #[error(transparent)]
+    OutOfMemory(#[from] AllocError),
+}
+
+impl From<RouteError> for CoreError {
+    /// A router that could not allocate is out of memory, not a routing fault.
+    fn from(e: RouteError) -> Self {
+        match e {
+            RouteError::OutOfMemory(a) => CoreError::OutOfMemory(a),
+            other => CoreError::Route(other),
+        }
+    }
 }
 
 impl From<std::io::Error> for CoreError {

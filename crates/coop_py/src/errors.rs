@@ -5,7 +5,7 @@
 //! panics are caught at the boundary and become `coop.InternalError`: none reaches Python.
 
 use coop_core::error::{CoreError, ScenarioError};
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError};
 use pyo3::prelude::*;
 
 fn class<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -35,6 +35,9 @@ pub fn core_err(py: Python<'_>, e: CoreError) -> PyErr {
         CoreError::Route(_) => raise(py, "RouteError", msg),
         CoreError::Wire(_) => raise(py, "WireError", msg),
         CoreError::Io(_) => raise(py, "CoopError", msg),
+        // Python's own: what `except MemoryError` catches, and what a failed numpy
+        // allocation raises too.
+        CoreError::OutOfMemory(_) => PyMemoryError::new_err(msg),
     }
 }
 

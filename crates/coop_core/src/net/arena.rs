@@ -14,6 +14,8 @@
 //! O(log entries).
 
 
+use crate::error::{AllocError, try_vec};
+
 /// How a sender's record of one round is to be read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub(super) enum Mode {
@@ -121,14 +123,15 @@ impl<M> Default for Arena<M> {
 }
 
 impl<M> Arena<M> {
-    /// An empty arena for `n` senders in units of `1 << shift`.
-    pub(super) fn new(n: usize, shift: u32) -> Self {
-        Self {
+    /// An empty arena for `n` senders in units of `1 << shift`, its storage reserved fallibly
+    /// (one record per robot: the router's largest per-team allocation).
+    pub(super) fn new(n: usize, shift: u32) -> Result<Self, AllocError> {
+        Ok(Self {
             round: 0,
-            out: (0..n).map(|_| Out::default()).collect(),
-            pools: (0..n.div_ceil(1 << shift)).map(|_| Pool::default()).collect(),
+            out: try_vec("message arenas", n, |_| Out::default())?,
+            pools: try_vec("message arenas", n.div_ceil(1 << shift), |_| Pool::default())?,
             shift,
-        }
+        })
     }
 
     /// Whether the channel let sender `k`'s broadcast through on its slot `slot`.

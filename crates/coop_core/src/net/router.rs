@@ -22,6 +22,7 @@
 //! the first round at or after their delivery round).
 
 use super::accounting::NetCounters;
+use crate::error::try_vec;
 use super::arena::{Arena, Mode, Out, Pool};
 use super::channel::ChannelModel;
 use super::faults::Faults;
@@ -366,16 +367,21 @@ impl<M: Message> Router<M> {
         let topo = std::sync::Arc::new(Topology::new(graph, layout));
         let faults = Faults::new(model, &topo)?;
         let n = topo.n();
+        // The per-team storage is reserved fallibly: a shortfall is an error, not an abort.
+        let oom = RouteError::OutOfMemory;
         let ring = (0..=faults.latency_rounds)
             .map(|_| Arena::new(n, topo.unit_shift()))
-            .collect();
+            .collect::<Result<_, _>>()
+            .map_err(oom)?;
         let rngs = if faults.drop_prob > 0.0 {
-            (0..n)
-                .map(|p| rng_for(seed, Stream::ChannelDrops, u64::from(topo.layout.id_of(p))))
-                .collect()
+            try_vec("channel drop streams", n, |p| {
+                rng_for(seed, Stream::ChannelDrops, u64::from(topo.layout.id_of(p)))
+            })
+            .map_err(oom)?
         } else {
             Vec::new()
         };
+        let counters = try_vec("network counters", n, |_| NetCounters::default()).map_err(oom)?;
         let status = (0..topo.units()).map(|_| UnitStatus::default()).collect();
         Ok(Self {
             topo,
@@ -385,7 +391,7 @@ impl<M: Message> Router<M> {
             retired: 0,
             last_now: None,
             round: None,
-            counters: vec![NetCounters::default(); n],
+            counters,
             rngs,
             seq: Vec::new(),
             status,

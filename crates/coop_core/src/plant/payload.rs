@@ -2,6 +2,7 @@
 
 use super::convert::{perp, to_na, to_rapier};
 use super::friction::{Friction, StepState};
+use super::colliders::{obstacle_shape, payload_shape};
 use super::shape::{Obstacle, Shape};
 use nalgebra::{Rotation2, Vector2};
 use rapier2d_f64::prelude::*;
@@ -78,6 +79,26 @@ impl BodySnapshot {
     }
 }
 
+/// The payload's speed cap (m/s). rapier caps every body's speed after each solver sub-step
+/// (400 m/s by default) and its spin at 45° per step (78.5 rad/s at dt = 10 ms) to keep its
+/// continuous collision detection reliable; the payload does not use CCD, and a capped velocity
+/// would become the recorded truth without a word. So the spin is left uncapped
+/// (`allow_fast_rotation`) and the speed cap is raised far above any physical use; a run that
+/// still reaches it says so ([`PayloadPlant::speed_capped`]).
+pub const MAX_SPEED_M_S: f64 = 1e5;
+
+/// Set the speed cap of `world` to [`MAX_SPEED_M_S`] (rapier scales it by its length unit, 1 m).
+pub(crate) fn raise_speed_cap(world: &mut PhysicsWorld) {
+    let p = &mut world.integration_parameters;
+    p.normalized_max_linear_velocity = MAX_SPEED_M_S / p.length_unit;
+}
+
+/// Whether a speed has reached the cap (rapier scales it down to the cap exactly).
+#[must_use]
+pub(crate) fn at_speed_cap(speed_m_s: f64) -> bool {
+    speed_m_s >= MAX_SPEED_M_S * (1.0 - 1e-9)
+}
+
 pub struct PayloadPlant {
     world: PhysicsWorld,
     body: RigidBodyHandle,
@@ -88,35 +109,8 @@ pub struct PayloadPlant {
     /// Without physics: the state at t = 0 and the steps played since.
     kinematic: Option<(BodySnapshot, u64)>,
     dt_s: f64,
-}
-
-fn payload_collider(shape: &Shape) -> ColliderBuilder {
-    match shape {
-        Shape::Disc { radius_m } => ColliderBuilder::ball(*radius_m),
-        Shape::Ring { radius_m, .. } => {
-            let k = 64;
-            let pts: Vec<_> = (0..k)
-                .map(|j| {
-                    let a = std::f64::consts::TAU * j as f64 / k as f64;
-                    Vector::new(radius_m * a.cos(), radius_m * a.sin())
-                })
-                .collect();
-            let idx: Vec<[u32; 2]> = (0..k).map(|j| [j, (j + 1) % k]).collect();
-            ColliderBuilder::polyline(pts, Some(idx))
-        }
-        Shape::Box {
-            half_extents_m: [hx, hy],
-        } => ColliderBuilder::cuboid(*hx, *hy),
-        Shape::Polygon { vertices_m } => {
-            let pts: Vec<_> = vertices_m
-                .iter()
-                .map(|[x, y]| Vector::new(*x, *y))
-                .collect();
-            // Validation has checked convexity; a degenerate hull falls back to a polyline.
-            ColliderBuilder::convex_hull(&pts)
-                .unwrap_or_else(|| ColliderBuilder::polyline(pts, None))
-        }
-    }
+    /// Whether the payload's speed has reached [`MAX_SPEED_M_S`].
+    capped: bool,
 }
 
 impl PayloadPlant {
@@ -126,6 +120,7 @@ impl PayloadPlant {
         world.gravity = Vector::ZERO;
         let substeps = cfg.substeps.max(1);
         world.integration_parameters.dt = cfg.dt_s / f64::from(substeps);
+        raise_speed_cap(&mut world);
         // Robots are point masses on the body, summed once (exact parallel-axis sums) rather
         // than one collider each, so the broad phase does not grow with n.
         let robots_mass: MassProperties = cfg
@@ -137,8 +132,9 @@ impl PayloadPlant {
         let rb = RigidBodyBuilder::dynamic()
             .pose(Pose::new(Vector::new(x, y), th))
             .additional_mass_properties(robots_mass)
+            .allow_fast_rotation(true)
             .can_sleep(false);
-        let load = payload_collider(&cfg.shape).mass_properties(MassProperties::new(
+        let load = ColliderBuilder::new(payload_shape(&cfg.shape)).mass_properties(MassProperties::new(
             to_rapier(&cfg.load_com_in_body),
             cfg.load_mass_kg,
             cfg.load_inertia_kg_m2,
@@ -154,36 +150,10 @@ impl PayloadPlant {
             b.set_angvel(cfg.initial_twist[2], true);
         }
         for o in &cfg.obstacles {
-            let (center, hx, hy, angle) = match o {
-                Obstacle::Wall {
-                    from_m,
-                    to_m,
-                    thickness_m,
-                } => {
-                    let a = Vector2::from(*from_m);
-                    let b = Vector2::from(*to_m);
-                    let d = b - a;
-                    (
-                        (a + b) / 2.0,
-                        d.norm() / 2.0,
-                        thickness_m / 2.0,
-                        d.y.atan2(d.x),
-                    )
-                }
-                Obstacle::Box {
-                    center_m,
-                    half_extents_m,
-                    angle_rad,
-                } => (
-                    Vector2::from(*center_m),
-                    half_extents_m[0],
-                    half_extents_m[1],
-                    *angle_rad,
-                ),
-            };
+            let (pose, shape) = obstacle_shape(o);
             world.insert(
-                RigidBodyBuilder::fixed().pose(Pose::new(to_rapier(&center), angle)),
-                ColliderBuilder::cuboid(hx, hy),
+                RigidBodyBuilder::fixed().pose(pose),
+                ColliderBuilder::new(shape),
             );
         }
         let mut plant = Self {
@@ -195,11 +165,19 @@ impl PayloadPlant {
             substeps,
             kinematic: None,
             dt_s: cfg.dt_s,
+            capped: false,
         };
         if !cfg.physics {
             plant.kinematic = Some((plant.snapshot(), 0));
         }
         plant
+    }
+
+    /// Whether the payload's speed has reached [`MAX_SPEED_M_S`] at some physics step (then
+    /// rapier held it there: the recorded motion is not the dynamics').
+    #[must_use]
+    pub fn speed_capped(&self) -> bool {
+        self.capped
     }
 
     /// Whether stepping integrates the world (false: frozen, for benchmarks of the agents).
@@ -308,5 +286,8 @@ impl PayloadPlant {
             b.add_torque(tau, true);
         }
         self.world.step();
+        if !self.capped {
+            self.capped = at_speed_cap(self.world.bodies[self.body].linvel().length());
+        }
     }
 }

@@ -282,11 +282,17 @@ impl Default for RecordSpec {
     }
 }
 
+/// The most worker threads a run (or a batch) may ask for. A fixed number rather than a multiple
+/// of this machine's cores, so that a scenario valid here is valid on any machine it is sent to;
+/// more threads than cores only adds switching, and tens of thousands of them take minutes to
+/// start (and their stacks gigabytes of address space).
+pub const MAX_THREADS: u32 = 1024;
+
 /// How the run is executed. Never changes results: serial and parallel are bit-identical.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExecutionSpec {
-    /// Worker threads; 0 means one per core.
+    /// Worker threads; 0 means one per core; at most [`MAX_THREADS`].
     pub threads: u32,
     /// Teams smaller than this run serially (the split costs more than it saves).
     pub parallel_min_robots: u32,

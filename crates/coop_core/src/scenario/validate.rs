@@ -2,7 +2,7 @@
 //! naming the field and the reason.
 
 use super::spec::*;
-use crate::algorithms::franchi::FranchiSpec;
+use crate::algorithms::franchi::{FranchiEstimator, FranchiSpec};
 use crate::algorithms::transport_pi::TransportPiGains;
 use crate::error::ScenarioError;
 use crate::plant::{Obstacle, Shape};
@@ -115,6 +115,16 @@ pub fn validate(s: &ScenarioSpec) -> R {
             }
         }
     }
+    validate_obstacles_clear(s)?;
+    if s.execution.threads > MAX_THREADS {
+        return err(
+            "execution.threads",
+            format!(
+                "must be at most {MAX_THREADS} (0: one per core), got {}",
+                s.execution.threads
+            ),
+        );
+    }
     positive("dt_s", s.dt_s)?;
     if !(1..=1000).contains(&s.execution.physics_substeps) {
         return err(
@@ -136,6 +146,30 @@ pub fn validate(s: &ScenarioSpec) -> R {
     Ok(())
 }
 
+/// Obstacles exist in the payload world only, and none may touch the load where it starts: the
+/// solver would push them apart at once, with a kick that becomes the recorded truth.
+fn validate_obstacles_clear(s: &ScenarioSpec) -> R {
+    if s.obstacles.is_empty() {
+        return Ok(());
+    }
+    if s.robots.iter().any(|r| r.arm.is_some()) {
+        return err(
+            "obstacles",
+            "the manipulator world has no obstacles: leave obstacles empty for robots with arms",
+        );
+    }
+    match crate::plant::first_overlap(&s.payload.shape, s.initial.pose, &s.obstacles) {
+        Some(i) => err(
+            format!("obstacles[{i}]"),
+            format!(
+                "overlaps the payload at its initial pose {:?}: move the obstacle or initial.pose",
+                s.initial.pose
+            ),
+        ),
+        None => Ok(()),
+    }
+}
+
 fn validate_payload(p: &PayloadSpec) -> R {
     match &p.shape {
         Shape::Disc { radius_m } => positive("payload.shape.radius_m", *radius_m)?,
@@ -150,33 +184,7 @@ fn validate_payload(p: &PayloadSpec) -> R {
             positive("payload.shape.half_extents_m[0]", half_extents_m[0])?;
             positive("payload.shape.half_extents_m[1]", half_extents_m[1])?;
         }
-        Shape::Polygon { vertices_m } => {
-            if vertices_m.len() < 3 {
-                return err(
-                    "payload.shape.vertices_m",
-                    "a polygon needs at least 3 vertices",
-                );
-            }
-            for (i, v) in vertices_m.iter().enumerate() {
-                finite_all(&format!("payload.shape.vertices_m[{i}]"), v)?;
-            }
-            let k = vertices_m.len();
-            for i in 0..k {
-                let [ax, ay] = vertices_m[i];
-                let [bx, by] = vertices_m[(i + 1) % k];
-                let [cx, cy] = vertices_m[(i + 2) % k];
-                let cross = (bx - ax) * (cy - by) - (by - ay) * (cx - bx);
-                if cross <= 0.0 {
-                    return err(
-                        "payload.shape.vertices_m",
-                        format!(
-                            "must be convex and counter-clockwise (turn at vertex {} is not left)",
-                            (i + 1) % k
-                        ),
-                    );
-                }
-            }
-        }
+        Shape::Polygon { vertices_m } => validate_polygon(vertices_m)?,
     }
     match (p.mass_kg, p.density_kg_m2) {
         (Some(m), None) => positive("payload.mass_kg", m)?,
@@ -193,6 +201,96 @@ fn validate_payload(p: &PayloadSpec) -> R {
         positive("payload.inertia_kg_m2", i)?;
     }
     finite_all("payload.com_offset_m", &p.com_offset_m)
+}
+
+/// A convex polygon's outline: at least 3 distinct vertices, listed counter-clockwise, every
+/// turn a left turn, going round exactly once (a pentagram turns left at every vertex too, but
+/// goes round twice and crosses itself: its shoelace "area" and so its mass would be wrong),
+/// and a non-zero area.
+fn validate_polygon(v: &[[f64; 2]]) -> R {
+    let field = "payload.shape.vertices_m";
+    let k = v.len();
+    if k < 3 {
+        return err(
+            field,
+            format!("a polygon needs at least 3 vertices, got {k}"),
+        );
+    }
+    for (i, p) in v.iter().enumerate() {
+        finite_all(&format!("{field}[{i}]"), p)?;
+    }
+    // Sizes for the tolerances: the outline's extent.
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in v {
+        for c in 0..2 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    let size = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+    for i in 0..k {
+        let (a, b) = (v[i], v[(i + 1) % k]);
+        if (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-12 * size.max(f64::MIN_POSITIVE) {
+            return err(
+                field,
+                format!(
+                    "vertices {i} and {} coincide ({a:?}): list each corner once",
+                    (i + 1) % k
+                ),
+            );
+        }
+    }
+    let area2: f64 = (0..k)
+        .map(|i| {
+            let (a, b) = (v[i], v[(i + 1) % k]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum();
+    if area2.abs() <= 1e-12 * size * size {
+        return err(
+            field,
+            "the polygon has no area (its vertices are on one line)",
+        );
+    }
+    // The turn at each vertex, and the total: 2π for a convex outline gone round once.
+    let mut total = 0.0;
+    let mut right = None;
+    let mut left = None;
+    for i in 0..k {
+        let [ax, ay] = v[i];
+        let [bx, by] = v[(i + 1) % k];
+        let [cx, cy] = v[(i + 2) % k];
+        let (ux, uy, wx, wy) = (bx - ax, by - ay, cx - bx, cy - by);
+        let cross = ux * wy - uy * wx;
+        total += cross.atan2(ux * wx + uy * wy);
+        if cross <= 0.0 {
+            right.get_or_insert((i + 1) % k);
+        } else {
+            left.get_or_insert((i + 1) % k);
+        }
+    }
+    match (left, right) {
+        (None, Some(_)) => err(
+            field,
+            "the vertices go clockwise: list them counter-clockwise (reverse the list)",
+        ),
+        (Some(_), Some(j)) => err(
+            field,
+            format!(
+                "must be convex: the outline turns right (or goes straight on) at vertex {j} \
+                 (vertices counter-clockwise; a concave load is not supported)"
+            ),
+        ),
+        _ if (total - std::f64::consts::TAU).abs() > 1e-6 => err(
+            field,
+            format!(
+                "the outline crosses itself (it winds {:.0} times round): a convex polygon goes \
+                 round once, its vertices in counter-clockwise order",
+                total / std::f64::consts::TAU
+            ),
+        ),
+        _ => Ok(()),
+    }
 }
 
 fn validate_robots(robots: &[RobotSpec]) -> R {
@@ -383,20 +481,39 @@ fn validate_franchi(f: &FranchiSpec, s: &ScenarioSpec) -> R {
     }
     non_negative(&format!("{a}.estimator.warmup_s"), e.warmup_s)?;
     positive(&format!("{a}.estimator.observer_k_e"), e.observer_k_e)?;
-    // A sample of step s sent in round 0 arrives in round sR + L; it is used at the end of step
-    // s + D, round (s + D)R + R − 1. The force averages of step s exist from step s + 1 on.
+    // A sample must have arrived when it is used; a pair tracker holds only so many.
     let (l, r) = (s.channel.latency_rounds, s.rounds_per_step.max(1));
-    let need = (l + 1).saturating_sub(r).div_ceil(r).max(1);
-    let most = (crate::algorithms::franchi::pair::SLOTS - 1) as u32;
-    if e.delay_steps < need || e.delay_steps > most {
+    let need = FranchiEstimator::min_delay(l, r);
+    let most = FranchiEstimator::max_delay();
+    if need > most {
         return err(
             format!("{a}.estimator.delay_steps"),
             format!(
-                "must be in [{need}, {most}] for latency_rounds = {l} and rounds_per_step = {r}, got {}",
-                e.delay_steps
+                "latency_rounds = {l} with rounds_per_step = {r} delays a sample by {need} steps, more \
+                 than a pair tracker holds ({most}); raise rounds_per_step or lower the latency"
             ),
         );
     }
+    if let Some(d) = e.delay_steps {
+        if d < need || d > most {
+            return err(
+                format!("{a}.estimator.delay_steps"),
+                format!(
+                    "must be in [{need}, {most}] for latency_rounds = {l} and rounds_per_step = {r}, got {d} \
+                     (leave it out to have it derived from the channel)"
+                ),
+            );
+        }
+    }
+    if let Some(q) = e.silence_steps {
+        if q < 2 {
+            return err(
+                format!("{a}.estimator.silence_steps"),
+                format!("must be at least 2 (a neighbour is taken as gone after that many silent steps), got {q}"),
+            );
+        }
+    }
+    positive(&format!("{a}.estimator.settle_s"), e.settle_s)?;
     let c = &f.control;
     non_negative(&format!("{a}.control.k_v"), c.k_v)?;
     non_negative(&format!("{a}.control.k_w"), c.k_w)?;
@@ -693,4 +810,88 @@ fn validate_model_error(v: f64) -> R {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::from_json_str;
+
+    /// Four force robots on a unit disc, transport_pi, with `extra` top-level keys.
+    fn spec(extra: &str) -> ScenarioSpec {
+        let text = format!(
+            r#"{{"payload": {{"shape": {{"kind": "disc", "radius_m": 1.0}}, "mass_kg": 1.0}},
+                "robots": [{{"attach_m": [1, 0]}}, {{"attach_m": [0, 1]}},
+                           {{"attach_m": [-1, 0]}}, {{"attach_m": [0, -1]}}],
+                "algorithm": {{"kind": "transport_pi", "k": 1.0, "k_i": 0.0, "v_des_m_s": [0.1, 0]}},
+                "duration_s": 0.1, "dt_s": 0.01 {extra}}}"#
+        );
+        from_json_str(&text).expect("a well-formed scenario")
+    }
+
+    fn polygon(vertices: &[[f64; 2]]) -> R {
+        let mut s = spec("");
+        s.payload.shape = Shape::Polygon {
+            vertices_m: vertices.to_vec(),
+        };
+        validate(&s)
+    }
+
+    fn refused(r: R, field: &str, words: &str) {
+        let e = r.expect_err("refused");
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.reason.contains(words), "{e}");
+    }
+
+    const SQUARE: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
+
+    #[test]
+    fn a_convex_counter_clockwise_polygon_is_valid() {
+        assert_eq!(polygon(&SQUARE), Ok(()));
+        assert_eq!(polygon(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), Ok(()));
+    }
+
+    #[test]
+    fn a_pentagram_turns_left_everywhere_but_is_refused() {
+        let star: Vec<[f64; 2]> = [90.0f64, 234.0, 18.0, 162.0, 306.0]
+            .iter()
+            .map(|a| [a.to_radians().cos(), a.to_radians().sin()])
+            .collect();
+        refused(polygon(&star), "payload.shape.vertices_m", "crosses itself");
+    }
+
+    #[test]
+    fn clockwise_concave_degenerate_and_repeated_polygons_are_refused() {
+        let f = "payload.shape.vertices_m";
+        let mut cw = SQUARE;
+        cw.reverse();
+        refused(polygon(&cw), f, "clockwise");
+        let dart = [[0.0, 0.0], [2.0, -1.0], [0.5, 0.0], [2.0, 1.0]];
+        refused(polygon(&dart), f, "convex");
+        refused(polygon(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]), f, "no area");
+        let repeated = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        refused(polygon(&repeated), f, "coincide");
+        refused(polygon(&SQUARE[..2]), f, "at least 3");
+    }
+
+    #[test]
+    fn threads_are_capped() {
+        let ok = format!(r#", "execution": {{"threads": {MAX_THREADS}}}"#);
+        assert_eq!(validate(&spec(&ok)), Ok(()));
+        let many = r#", "execution": {"threads": 20000}"#;
+        refused(validate(&spec(many)), "execution.threads", "at most 1024");
+    }
+
+    #[test]
+    fn an_obstacle_on_the_payload_at_t0_is_refused_by_index() {
+        let clear = r#", "obstacles": [{"kind": "wall", "from_m": [-3, 2], "to_m": [3, 2], "thickness_m": 0.1}]"#;
+        assert_eq!(validate(&spec(clear)), Ok(()));
+        let hit = r#", "obstacles": [
+            {"kind": "wall", "from_m": [-3, 2], "to_m": [3, 2], "thickness_m": 0.1},
+            {"kind": "box", "center_m": [0.9, 0.0], "half_extents_m": [0.2, 0.2], "angle_rad": 0.0}]"#;
+        refused(validate(&spec(hit)), "obstacles[1]", "overlaps the payload");
+        // Clear of the load where it starts, even though it would overlap at the origin.
+        let moved = format!("{hit}, \"initial\": {{\"pose\": [0, -5, 0]}}");
+        assert_eq!(validate(&spec(&moved)), Ok(()));
+    }
 }

@@ -84,30 +84,40 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
     Session::new(plan)?.run(progress)
 }
 
+/// The team's agents, `make(i)` for robot i, their vector reserved fallibly (for a large team
+/// it is one of the set-up's biggest allocations).
+fn agents_for<A>(n: u32, mut make: impl FnMut(u32) -> A) -> Result<Vec<A>, CoreError> {
+    Ok(crate::error::try_vec("agents", n as usize, |i| make(i as u32))?)
+}
+
 /// The session of a plan's algorithm, and the warnings the scenario itself gives.
 fn build_session(plan: &Plan) -> Result<Session, CoreError> {
+    let mut session = build_agents_session(plan)?;
+    session.warnings.extend(reports::scenario_warnings(plan));
+    Ok(session)
+}
+
+/// The session of a plan's algorithm, and the warnings its algorithm's scenario gives.
+fn build_agents_session(plan: &Plan) -> Result<Session, CoreError> {
     let n = plan.n() as u32;
     match &plan.spec.algorithm {
         AlgorithmSpec::TransportPi(gains) => {
             let shared = TransportPiAgent::shared(*gains, plan.spec.dt_s);
-            let agents = (0..n)
-                .map(|i| TransportPiAgent::new(&agent_context(plan, i), &shared))
-                .collect();
+            let agents = agents_for(n, |i| TransportPiAgent::new(&agent_context(plan, i), &shared))?;
             Session::with_agents(plan, agents)
         }
         AlgorithmSpec::Franchi(f) => {
             let mut out = match f.mode {
                 FranchiMode::Estimated => {
-                    let shared = FranchiShared::new(f, plan.spec.dt_s);
-                    let agents = (0..n)
-                        .map(|i| FranchiAgent::new(&agent_context(plan, i), &shared))
-                        .collect();
+                    let c = &plan.spec.channel;
+                    let shared = FranchiShared::new(f, plan.spec.dt_s, c.latency_rounds, plan.spec.rounds_per_step, c.drop_prob);
+                    let agents =
+                        agents_for(n, |i| FranchiAgent::new(&agent_context(plan, i), &shared))?;
                     Session::with_agents(plan, agents)
                 }
                 FranchiMode::Ideal => {
-                    let agents = (0..n)
-                        .map(|i| FranchiIdealAgent::new(&agent_context(plan, i), f))
-                        .collect();
+                    let agents =
+                        agents_for(n, |i| FranchiIdealAgent::new(&agent_context(plan, i), f))?;
                     Session::with_agents(plan, agents)
                 }
             }?;
@@ -117,14 +127,9 @@ fn build_session(plan: &Plan) -> Result<Session, CoreError> {
         AlgorithmSpec::ElObserver(e) => {
             use crate::algorithms::el_observer::{ElObserverAgent, build};
             build::check(plan, e)?;
-            let agents = (0..n)
-                .map(|i| {
-                    ElObserverAgent::new(
-                        &agent_context(plan, i),
-                        build::config(plan, e, i as usize),
-                    )
-                })
-                .collect();
+            let agents = agents_for(n, |i| {
+                ElObserverAgent::new(&agent_context(plan, i), build::config(plan, e, i as usize))
+            })?;
             let mut out = Session::with_agents(plan, agents)?;
             out.warnings.extend(build::warnings(plan, e));
             Ok(out)
@@ -132,31 +137,25 @@ fn build_session(plan: &Plan) -> Result<Session, CoreError> {
         AlgorithmSpec::PredictiveAdaptive(p) => {
             use crate::algorithms::predictive_adaptive::{PredictiveAdaptiveAgent, build};
             build::check(plan, p)?;
-            let agents = (0..n)
-                .map(|i| {
-                    PredictiveAdaptiveAgent::new(
-                        &agent_context(plan, i),
-                        build::config(plan, p, i as usize),
-                    )
-                })
-                .collect();
+            let agents = agents_for(n, |i| {
+                PredictiveAdaptiveAgent::new(
+                    &agent_context(plan, i),
+                    build::config(plan, p, i as usize),
+                )
+            })?;
             let mut out = Session::with_agents(plan, agents)?;
             out.warnings.extend(build::warnings(plan, p));
             Ok(out)
         }
         AlgorithmSpec::Consensus { values } => {
-            let agents = (0..n)
-                .map(|i| {
-                    let ctx = agent_context(plan, i);
-                    let x0 = match values {
-                        Some(v) => v[i as usize],
-                        None => {
-                            rng_for(plan.spec.seed, Stream::AgentInit, u64::from(i)).random::<f64>()
-                        }
-                    };
-                    ConsensusAgent::new(&ctx, x0)
-                })
-                .collect();
+            let agents = agents_for(n, |i| {
+                let ctx = agent_context(plan, i);
+                let x0 = match values {
+                    Some(v) => v[i as usize],
+                    None => rng_for(plan.spec.seed, Stream::AgentInit, u64::from(i)).random::<f64>(),
+                };
+                ConsensusAgent::new(&ctx, x0)
+            })?;
             let mut out = Session::with_agents(plan, agents)?;
             if !plan.graph.is_connected() {
                 out.warnings.push(
@@ -233,9 +232,15 @@ pub struct Session {
     pool: Option<Arc<rayon::ThreadPool>>,
     /// What the scenario itself warns about, appended to the agents' reports at the end.
     warnings: Vec<String>,
+    /// What the world noticed while it ran.
+    notes: Notes,
     n: usize,
     parallel_min_robots: usize,
 }
+
+/// What a world notices during a run and the user should be told (e.g. the payload reaching the
+/// physics engine's speed cap), shared with the session that reports it at the end.
+pub(crate) type Notes = Arc<Mutex<Vec<String>>>;
 
 /// The pool a parallel run of `threads` worker threads runs on (0: one per core). Pools are made
 /// once per thread count and kept for the process (starting one costs tens of microseconds, a
@@ -326,6 +331,7 @@ impl Session {
         } else {
             None
         };
+        let notes = Notes::default();
         let inner: Box<dyn Stepper> = match &plan.arms {
             Some(arms) => Box::new(engine::Engine::new(
                 plan,
@@ -335,7 +341,7 @@ impl Session {
             )?),
             None => Box::new(engine::Engine::new(
                 plan,
-                PayloadWorld::new(&plan.plant, &plan.layout),
+                PayloadWorld::new(&plan.plant, &plan.layout, Arc::clone(&notes)),
                 agents,
                 parallel,
             )?),
@@ -344,6 +350,7 @@ impl Session {
             inner,
             pool,
             warnings: Vec::new(),
+            notes,
             n: plan.n(),
             parallel_min_robots: exec.parallel_min_robots as usize,
         })
@@ -403,6 +410,8 @@ impl Session {
     pub fn finish(self) -> RunOutput {
         let mut out = self.inner.finish();
         out.warnings.extend(self.warnings);
+        let mut notes = self.notes.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        out.warnings.append(&mut notes);
         out
     }
 

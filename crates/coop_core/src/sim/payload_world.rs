@@ -1,7 +1,7 @@
 //! The payload with force robots as the loop's [`World`]: each robot senses the velocity of its
 //! attachment point and acts with a force there.
 
-use super::World;
+use super::{Notes, World};
 use super::io::{Io, RobotIo};
 use crate::agent::{Local, Oracle};
 use crate::net::Layout;
@@ -25,10 +25,15 @@ pub(crate) struct PayloadWorld {
     forces: Vec<Vector2<f64>>,
     points: Vec<Vector2<f64>>,
     vels: Vec<Vector2<f64>>,
+    /// Where a capped speed is reported (once), and the physics steps played.
+    notes: Notes,
+    noted: bool,
+    steps: u64,
+    dt_s: f64,
 }
 
 impl PayloadWorld {
-    pub(crate) fn new(cfg: &PlantConfig, layout: &Layout) -> Self {
+    pub(crate) fn new(cfg: &PlantConfig, layout: &Layout, notes: Notes) -> Self {
         let plant = PayloadPlant::new(cfg);
         let n = plant.n_robots();
         let snap = plant.snapshot();
@@ -44,7 +49,29 @@ impl PayloadWorld {
             forces: Vec::new(),
             points: Vec::new(),
             vels: Vec::new(),
+            notes,
+            noted: false,
+            steps: 0,
+            dt_s: cfg.dt_s,
         }
+    }
+
+    /// Tells the user, once, that the payload reached the physics engine's speed cap.
+    fn note_speed_cap(&mut self) {
+        if self.noted || !self.plant.speed_capped() {
+            return;
+        }
+        self.noted = true;
+        let t = self.steps as f64 * self.dt_s;
+        let msg = format!(
+            "the payload reached the physics engine's speed cap of {:e} m/s by t = {t} s: from then on its \
+             recorded motion is the cap's, not the dynamics' (forces, gains or dt_s make the run diverge)",
+            crate::plant::MAX_SPEED_M_S
+        );
+        self.notes
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(msg);
     }
 
     /// The world point of the robot at position p (what `BodySnapshot::point_in_world` gives).
@@ -127,6 +154,8 @@ impl World for PayloadWorld {
         self.forces
             .extend((0..n).map(|id| io.force[self.layout.pos_of(id as u32)]));
         self.plant.apply_and_step(&self.forces);
+        self.steps += 1;
+        self.note_speed_cap();
     }
 
     fn mass_properties(&self) -> (f64, f64) {

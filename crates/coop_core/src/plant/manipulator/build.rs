@@ -13,6 +13,9 @@ impl ManipulatorPlant {
         world.gravity = Vector::ZERO;
         let substeps = cfg.substeps.max(1);
         world.integration_parameters.dt = cfg.dt_s / f64::from(substeps);
+        // The load is not capped at rapier's 400 m/s and 45° per step either (see
+        // `plant::MAX_SPEED_M_S`).
+        crate::plant::payload::raise_speed_cap(&mut world);
         let [x, y, th] = cfg.load_pose0;
         // The load's mass goes through a collider (nothing else has one, so it never
         // touches anything): a collider-less body's rotational inertia is not seen by the
@@ -20,6 +23,7 @@ impl ManipulatorPlant {
         let (load, _) = world.insert(
             RigidBodyBuilder::dynamic()
                 .pose(Pose::new(Vector::new(x, y), th))
+                .allow_fast_rotation(true)
                 .can_sleep(false),
             ColliderBuilder::ball(0.01).mass_properties(MassProperties::new(
                 Vector::new(cfg.load_com_in_body.x, cfg.load_com_in_body.y),
