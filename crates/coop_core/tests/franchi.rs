@@ -213,7 +213,14 @@ fn agents_are_built_from_their_own_config_only() {
         unreachable!()
     };
     // What every robot's copy of the section has in common is built once for the team.
-    let shared = FranchiShared::new(&spec, plan.spec.dt_s);
+    let c = &plan.spec.channel;
+    let shared = FranchiShared::new(
+        &spec,
+        plan.spec.dt_s,
+        c.latency_rounds,
+        plan.spec.rounds_per_step,
+        c.drop_prob,
+    );
     let agents: Vec<FranchiAgent> = (0..plan.n() as u32)
         .map(|i| FranchiAgent::new(&agent_context(&plan, i), &shared))
         .collect();

@@ -101,6 +101,16 @@ impl<const D: usize> PushSum<D> {
         }
     }
 
+    /// Starts afresh over a new set of robots: the mass is the last input again (y = r, w = 1)
+    /// and nothing has been offered. The sums are exact only for a fixed set of members, so
+    /// when one leaves every survivor restarts, with its links at zero and ignoring totals sent
+    /// before the restart; Σ y = Σ r and Σ w = n then hold again over the survivors.
+    pub fn restart(&mut self) {
+        self.y = self.r_prev;
+        self.w = 1.0;
+        self.sigma = SVector::zeros();
+        self.tau = 0.0;
+    }
 }
 
 #[cfg(test)]

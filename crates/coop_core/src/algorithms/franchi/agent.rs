@@ -12,6 +12,7 @@
 //!   the J⁻¹ fit, the z_C observer, the m⁻¹ fit; then predict every estimate to step k and
 //!   apply the force of the current phase.
 
+use super::membership::{FaultKey, Schedule};
 use super::control::{Knowledge, hold_torque_n_m, references, spin_force, tracking_force};
 use super::msg::{DYN, FranchiMsg, HISTORY, step_of};
 use super::pair::{PairGains, PairTracker};
@@ -51,13 +52,26 @@ pub struct FranchiShared {
     restart_k: u64,
     /// The α-β tracker of ω̂.
     omega_gains: AlphaBetaGains,
+    /// Steps without a message after which a neighbour is taken as gone.
+    silence: u64,
+    /// Steps a membership change leaves the team to re-converge before identification resumes.
+    settle_steps: u64,
 }
 
 impl FranchiShared {
+    /// The team's constants for a channel of `latency_rounds`, `rounds_per_step` and
+    /// `drop_prob` (from which `delay_steps` and `silence_steps` are derived when not given).
+    ///
     /// # Panics
     /// Never for a validated spec (validation checks 0 < k_f dt ≤ 1).
     #[must_use]
-    pub fn new(spec: &FranchiSpec, dt_s: f64) -> Arc<Self> {
+    pub fn new(
+        spec: &FranchiSpec,
+        dt_s: f64,
+        latency_rounds: u32,
+        rounds_per_step: u32,
+        drop_prob: f64,
+    ) -> Arc<Self> {
         let e = &spec.estimator;
         let x = &spec.excitation;
         // Every fit burns in its filters first: the measurements are noisy.
@@ -69,7 +83,9 @@ impl FranchiShared {
         Arc::new(Self {
             spec: *spec,
             dt_s,
-            delay: u64::from(e.delay_steps),
+            delay: u64::from(e.delay_for(latency_rounds, rounds_per_step, drop_prob)),
+            silence: u64::from(e.silence_for(latency_rounds, rounds_per_step, drop_prob)),
+            settle_steps: (e.settle_s / dt_s).round().max(1.0) as u64,
             gains: PairGains {
                 alpha,
                 beta: alpha * alpha / (2.0 - alpha),
@@ -92,7 +108,14 @@ impl FranchiShared {
 pub struct FranchiEdge {
     pair: PairTracker,
     link: PushSumLink<DYN>,
+    /// The step this robot last heard from the neighbour.
+    heard_k: u64,
+    /// The step at which the neighbour was taken as gone ([`LIVE`]: it is not).
+    silent_at: u64,
 }
+
+/// [`FranchiEdge::silent_at`] of a neighbour that is heard from.
+const LIVE: u64 = u64::MAX;
 
 fn pairs(edges: &[FranchiEdge]) -> impl Iterator<Item = &PairTracker> {
     edges.iter().map(|e| &e.pair)
@@ -101,7 +124,20 @@ fn pairs(edges: &[FranchiEdge]) -> impl Iterator<Item = &PairTracker> {
 #[derive(Debug, Clone)]
 pub struct FranchiAgent {
     sh: Arc<FranchiShared>,
+    id: RobotId,
+    /// Neighbours still heard from.
     degree: u32,
+    /// The latest membership change adopted (epoch 0: none), the schedule it left, the step
+    /// identification resumed at, and the smallest id heard under it (the count's anchor).
+    fault: FaultKey,
+    schedule: Schedule,
+    settled_k: u64,
+    min_id: RobotId,
+    /// When this robot lost its last neighbour: it then stops.
+    isolated_at: Option<u64>,
+    /// The common step at which the survivors restart the centroid iteration after the last
+    /// membership change.
+    centroid_restart_k: Option<u64>,
     /// Current step and its measurements.
     k: u64,
     v_now: Vector2<f64>,
@@ -165,7 +201,14 @@ impl FranchiAgent {
         let e = &sh.spec.estimator;
         let degree = ctx.neighbors.len() as u32;
         Self {
+            id: ctx.id,
             degree,
+            fault: FaultKey::default(),
+            schedule: Schedule::new(),
+            settled_k: 0,
+            min_id: ctx.id,
+            isolated_at: None,
+            centroid_restart_k: None,
             k: 0,
             v_now: Vector2::zeros(),
             zero_sum_force: Vector2::zeros(),
@@ -203,7 +246,80 @@ impl FranchiAgent {
     }
 
     fn phase(&self, step: u64) -> (Phase, f64) {
-        Phase::at(&self.sh.spec.phases, step as f64 * self.sh.dt_s)
+        self.schedule.at(&self.sh.spec.phases, self.sh.dt_s, step)
+    }
+
+    /// Adopts the membership change `key` (declared here or heard of): the team's averages and
+    /// its centroid start again over the survivors, n̂ and Σ‖ẑ_i‖² are to be frozen again, the
+    /// fits that saw a robot stop are cleared, and identification is re-scheduled (see
+    /// `membership`).
+    fn adopt(&mut self, edges: &mut [FranchiEdge], key: FaultKey) {
+        let sh = Arc::clone(&self.sh);
+        self.fault = key;
+        self.settled_k = self.schedule.adopt(&key, &sh.spec.phases, sh.dt_s, sh.settle_steps);
+        self.min_id = self.id;
+        if let Some(d) = self.dynamic.as_mut() {
+            d.restart();
+        }
+        for e in edges.iter_mut() {
+            e.link = PushSumLink::default();
+        }
+        // Push-sum may restart at once (what a neighbour offered before it restarted is
+        // taken whole when it does); the centroid iteration may not: a robot that restarts a
+        // round before its neighbour would apply an exchange its neighbour skips, and Σ x_i
+        // would drift. It restarts at a common step instead, half-way through the window (the
+        // key has flooded the team by then), as the spin phase's own restart does.
+        let at = u64::from(key.at_step);
+        let restart = at + sh.settle_steps / 2;
+        self.centroid_restart_k = Some(restart.max(self.k + 1));
+        self.n_hat = None;
+        self.s_hat = None;
+        self.omega_ref = None;
+        if key.repeat_phase() <= Phase::Inertia {
+            self.j_lls = ScalarLls::new();
+            self.j_inv = None;
+        }
+        self.observer = ZcObserver::new(sh.spec.estimator.observer_k_e, [0.0, 0.0]);
+        self.observer_steps = 0;
+        self.zc_in_pair_frame = None;
+        self.zc_at_s = None;
+        self.m_lls = ScalarLls::new();
+        self.m_inv = None;
+    }
+
+    /// Marks the neighbours not heard from for `silence` steps as gone, and returns the
+    /// membership change to declare if any was.
+    fn watch_links(&mut self, edges: &mut [FranchiEdge]) -> Option<FaultKey> {
+        let k = self.k;
+        let mut gone = false;
+        for e in edges.iter_mut().filter(|e| e.silent_at == LIVE) {
+            if k.saturating_sub(e.heard_k) > self.sh.silence {
+                e.silent_at = k;
+                e.pair.exclude();
+                self.degree -= 1;
+                gone = true;
+            }
+        }
+        if !gone {
+            return None;
+        }
+        if self.degree == 0 {
+            self.isolated_at.get_or_insert(k);
+        }
+        // The neighbour stopped at least `silence` steps ago; what the robot processed since
+        // (up to `delay` steps behind) saw it gone: repeat from the earliest phase affected.
+        let stopped = k.saturating_sub(self.sh.silence + self.sh.delay + 1);
+        let repeat_of = |ph: Phase| match ph {
+            // Still settling after an earlier change: what that one repeats.
+            Phase::Settle => self.fault.repeat_phase(),
+            ph => ph.repeat_from(),
+        };
+        let repeat = repeat_of(self.phase(stopped).0).min(repeat_of(self.phase(k).0));
+        Some(FaultKey {
+            epoch: self.fault.epoch + 1,
+            at_step: u32::try_from(k).unwrap_or(u32::MAX),
+            repeat: repeat as u8,
+        })
     }
 
     fn mean(&self) -> SVector<f64, DYN> {
@@ -251,6 +367,40 @@ impl FranchiAgent {
             self.omega = Some(self.omega_filter.update(&self.sh.omega_gains, m));
         }
         self.s_done = Some(s);
+    }
+
+    /// When tracking starts on the current schedule (s).
+    fn track_start_s(&self) -> f64 {
+        let dt = self.sh.dt_s;
+        let mut k = self.k;
+        // The schedule is piecewise: step ahead by whole phases (at most five of them).
+        for _ in 0..8 {
+            let (p, t_in) = self.phase(k);
+            if p == Phase::Track {
+                return (k as f64 * dt - t_in).max(0.0);
+            }
+            let phases = &self.sh.spec.phases;
+            let left_s = match p {
+                Phase::Settle => self.settled_k.saturating_sub(k) as f64 * dt,
+                p => {
+                    let next = [Phase::Spin, Phase::Inertia, Phase::Observe, Phase::Mass, Phase::Track]
+                        .into_iter()
+                        .find(|q| *q > p)
+                        .unwrap_or(Phase::Track);
+                    Phase::start_s(phases, next) - Phase::start_s(phases, p) - t_in
+                }
+            };
+            k += (left_s / dt).ceil().max(1.0) as u64;
+        }
+        k as f64 * dt
+    }
+
+    fn is_anchor(&self) -> bool {
+        if self.fault.epoch == 0 {
+            self.anchor
+        } else {
+            self.min_id == self.id
+        }
     }
 
     fn turner(&self) -> Turner {
@@ -428,6 +578,8 @@ impl FranchiAgent {
                 self.common_force = common;
                 Some(common + self.zero_sum_force)
             }
+            // The team re-converges after a membership change: nothing is excited.
+            Phase::Settle => Some(Vector2::zeros()),
             Phase::Track => {
                 let k = self.knowledge()?;
                 let f = tracking_force(&self.sh.spec.control, &k);
@@ -443,7 +595,11 @@ impl FranchiAgent {
         let k = self.knowledge();
         let w = self.omega_now();
         let nan2 = Vector2::repeat(f64::NAN);
-        let kin = w.is_some()
+        // Nothing is trusted while the team re-converges after a membership change, nor by a
+        // robot left alone.
+        let settled = self.k >= self.settled_k && self.isolated_at.is_none();
+        let kin = settled
+            && w.is_some()
             && pairs(edges).any(|p| p.z_ij().is_some())
             && pairs(edges).all(|p| p.d_m().is_some() || p.is_excluded());
         let obs =
@@ -451,11 +607,11 @@ impl FranchiAgent {
         let mut bits = 0u32;
         for (on, b) in [
             (kin, valid::KINEMATICS),
-            (self.s_hat.is_some(), valid::SUM_Z2),
-            (self.j_inv.is_some(), valid::INERTIA),
-            (obs && self.zc_at_s.is_some(), valid::Z_C),
-            (self.m_inv.is_some(), valid::MASS),
-            (phase == Phase::Track && k.is_some(), valid::TRACKING),
+            (settled && self.s_hat.is_some(), valid::SUM_Z2),
+            (settled && self.j_inv.is_some(), valid::INERTIA),
+            (settled && obs && self.zc_at_s.is_some(), valid::Z_C),
+            (settled && self.m_inv.is_some(), valid::MASS),
+            (settled && phase == Phase::Track && k.is_some(), valid::TRACKING),
         ] {
             if on {
                 bits |= b;
@@ -490,6 +646,8 @@ impl Agent for FranchiAgent {
         FranchiEdge {
             pair: PairTracker::new(neighbor),
             link: PushSumLink::default(),
+            heard_k: 0,
+            silent_at: LIVE,
         }
     }
 
@@ -527,8 +685,9 @@ impl Agent for FranchiAgent {
             // when the robots apply a common force plus a known zero-sum part, so the dynamic
             // consensus has no disagreement to lag behind even while that force turns.
             perp(&self.z_i_used).dot(&(f_rest - self.common_force)),
-            // The anchor is robot 0 by convention: a fact of its own id, not of the team.
-            if self.anchor { 1.0 } else { 0.0 },
+            // The anchor is robot 0 by convention: a fact of its own id, not of the team; after
+            // a membership change, the smallest id heard since (robot 0 may be gone).
+            if self.is_anchor() { 1.0 } else { 0.0 },
         ]);
         match self.dynamic.as_mut() {
             None => self.dynamic = Some(PushSum::new(r)),
@@ -543,8 +702,27 @@ impl Agent for FranchiAgent {
         inbox: &Inbox<'_, FranchiMsg>,
         out: &mut Outbox<'_, FranchiMsg>,
     ) {
-        let turner = self.turner();
         let k = self.k;
+        // Membership first: who was heard, the latest change any neighbour knows of, and who
+        // fell silent (a new change, declared here). Gone neighbours are not listened to.
+        let mut newest = self.fault;
+        for (slot, _, m) in inbox.iter_indexed() {
+            let edge = &mut edges[slot];
+            if edge.silent_at == LIVE {
+                edge.heard_k = k;
+                newest = newest.max(m.fault);
+            }
+        }
+        if let Some(declared) = self.watch_links(edges) {
+            newest = FaultKey {
+                epoch: newest.epoch + 1,
+                ..declared
+            };
+        }
+        if newest > self.fault {
+            self.adopt(edges, newest);
+        }
+        let turner = self.turner();
         // Every estimate that arrives is turned to now; the steps they refer to are the same
         // for every neighbour (the round's send step, this robot's last processed step), so
         // each rotation is computed once per round, not once per message.
@@ -567,13 +745,22 @@ impl Agent for FranchiAgent {
         let dynamic = self.dynamic.as_mut().expect("sensed before exchanging");
         for (slot, _, m) in inbox.iter_indexed() {
             let edge = &mut edges[slot];
-            dynamic.receive(
+            if edge.silent_at != LIVE {
+                continue;
+            }
+            // Velocity samples are facts of a step, whatever the sender's membership; team
+            // averages and centroid states only mix within one membership.
+            let same_team = m.fault == self.fault;
+            if same_team {
+                self.min_id = self.min_id.min(m.min_id);
+                dynamic.receive(
                 &mut edge.link,
-                &PushSumTotals {
-                    sigma: SVector::from(m.sigma),
-                    tau: m.tau,
-                },
-            );
+                    &PushSumTotals {
+                        sigma: SVector::from(m.sigma),
+                        tau: m.tau,
+                    },
+                );
+            }
             let pair = &mut edge.pair;
             let Some(sent) = step_of(m.step_lo, k) else {
                 continue;
@@ -583,7 +770,7 @@ impl Agent for FranchiAgent {
                     pair.store(s, *v);
                 }
             }
-            if sent < self.centroid_epoch {
+            if sent < self.centroid_epoch || !same_team {
                 continue;
             }
             if let (Some(z), Some(_)) = (pair.z_ij(), self.s_done) {
@@ -594,7 +781,7 @@ impl Agent for FranchiAgent {
             }
         }
         self.centroid.set(next);
-        let totals = dynamic.share(edges.len());
+        let totals = dynamic.share(self.degree as usize);
         let mut v_hist = [[f64::NAN; 2]; HISTORY];
         for (h, slot) in v_hist.iter_mut().enumerate() {
             if let Some(v) = k.checked_sub(h as u64).and_then(|s| self.own_v.get(s)) {
@@ -608,6 +795,8 @@ impl Agent for FranchiAgent {
             centroid: next.into(),
             sigma: totals.sigma.into(),
             tau: totals.tau,
+            fault: self.fault,
+            min_id: self.min_id,
         });
     }
 
@@ -616,14 +805,18 @@ impl Agent for FranchiAgent {
             let m = self.mean();
             self.force_avg.put(self.k - 1, [m[4], m[5], m[6]]);
         }
+        if self.isolated_at.is_some() {
+            // Alone, a robot knows nothing of the team: it stops.
+            return Command::Idle;
+        }
         if let Some(s) = self.k.checked_sub(self.sh.delay) {
             self.kinematics(edges, s);
-            if self.phase(s).0 >= Phase::Inertia {
+            if self.phase(s).0.after_spin() && s >= self.settled_k {
                 self.freeze_geometry(edges);
             }
             self.dynamics(edges, s);
         }
-        if self.k == self.sh.restart_k {
+        if self.k == self.sh.restart_k || self.centroid_restart_k == Some(self.k) {
             self.restart_centroid();
         }
         let f = self.force();
@@ -641,9 +834,57 @@ impl Agent for FranchiAgent {
     }
 
     fn report(&self, edges: &[FranchiEdge], out: &mut Vec<String>) {
+        let dt = self.sh.dt_s;
+        let gone: Vec<String> = edges
+            .iter()
+            .filter(|e| e.silent_at != LIVE)
+            .map(|e| format!("{} (at t = {:.2} s)", e.pair.neighbor, e.silent_at as f64 * dt))
+            .collect();
+        if !gone.is_empty() {
+            out.push(format!(
+                "neighbour(s) {} went silent for {} steps (crashed, or the link failed): the link was \
+                 dropped at this end",
+                gone.join(", "),
+                self.sh.silence
+            ));
+        }
+        if let Some(k) = self.isolated_at {
+            out.push(format!(
+                "lost every neighbour at t = {:.2} s: alone it can estimate nothing of the team, so it \
+                 stopped (no force, no valid estimate) from then on",
+                k as f64 * dt
+            ));
+            return;
+        }
+        if self.fault.epoch > 0 {
+            let at = f64::from(self.fault.at_step) * dt;
+            let resumed = self.settled_k as f64 * dt;
+            let what = match self.fault.repeat_phase() {
+                Phase::Spin => "lengthened the spin phase".to_string(),
+                p => format!("repeated identification from the {} phase", phase_name(p)),
+            };
+            out.push(format!(
+                "the team's membership changed {} time(s), last at t = {at:.2} s: the survivors re-estimated \
+                 n, Σ‖z_i‖² and their centroid over {:.2} s and {what}, from t = {resumed:.2} s",
+                self.fault.epoch,
+                self.sh.settle_steps as f64 * dt,
+            ));
+            let track_s = self.track_start_s();
+            if self.k as f64 * dt < track_s {
+                out.push(format!(
+                    "the identification repeated after the membership change did not finish before the run \
+                     ended (tracking would start at t = {track_s:.2} s): its estimates are not valid; \
+                     lengthen duration_s"
+                ));
+                return;
+            }
+        }
         // A phase's estimate is judged only once that phase is over: a run that ends early is
         // warned about by the scenario check instead.
-        let reached = self.phase(self.k).0;
+        let reached = match self.phase(self.k).0 {
+            Phase::Settle => Phase::Spin,
+            p => p,
+        };
         if reached >= Phase::Inertia && pairs(edges).all(|p| !p.was_excited()) {
             out.push(format!(
                 "the load never turned (every ‖ż_ij‖ < min_rel_speed_m_s = {}): ω, z_ij and z_i are \
@@ -682,9 +923,10 @@ impl Agent for FranchiAgent {
                 self.idle_track_steps
             ));
         }
-        let dropped: Vec<String> = pairs(edges)
-            .filter(|p| p.is_excluded())
-            .map(|p| p.neighbor.to_string())
+        let dropped: Vec<String> = edges
+            .iter()
+            .filter(|e| e.pair.is_excluded() && e.silent_at == LIVE)
+            .map(|e| e.pair.neighbor.to_string())
             .collect();
         if !dropped.is_empty() && self.s_hat.is_some() {
             out.push(format!(
@@ -693,5 +935,16 @@ impl Agent for FranchiAgent {
                 dropped.join(", ")
             ));
         }
+    }
+}
+
+fn phase_name(p: Phase) -> &'static str {
+    match p {
+        Phase::Spin => "spin",
+        Phase::Inertia => "inertia",
+        Phase::Observe => "observe",
+        Phase::Mass => "mass",
+        Phase::Track => "track",
+        Phase::Settle => "settle",
     }
 }

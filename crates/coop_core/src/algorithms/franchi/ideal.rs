@@ -86,6 +86,8 @@ impl Agent for FranchiIdealAgent {
                 common + tau / o.sum_z2_m2 * perp(&o.z_i_in_world)
             }
             Phase::Track => tracking_force(&self.spec.control, &knowledge(&o)),
+            // The truth needs no re-identification: the schedule never settles here.
+            Phase::Settle => nalgebra::Vector2::zeros(),
         };
         self.out = ProbeRow {
             phase: phase as u8 as f64,

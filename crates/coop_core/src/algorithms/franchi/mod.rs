@@ -7,10 +7,12 @@
 //! - [`pair`]: z_ij from the relative contact velocity (d_ij by filtered least squares).
 //! - [`agent`]: the estimated (fully decentralized) robot; [`ideal`]: the true-value baseline.
 //! - [`control`]: the partially decentralized law and the spin-up law.
+//! - [`membership`]: silent neighbours, membership changes, and the schedule they re-plan.
 
 pub mod agent;
 pub mod control;
 pub mod ideal;
+pub mod membership;
 pub mod msg;
 pub mod pair;
 pub mod phase;

@@ -1,6 +1,7 @@
 //! What a `franchi` robot tells its neighbours each round. Fixed size: it depends on nothing
 //! but the constants below, so a robot's bandwidth is (its degree) × (this) × R.
 
+use super::membership::FaultKey;
 use serde::{Deserialize, Serialize};
 
 /// Velocity samples each message repeats, newest first: up to HISTORY − 1 consecutive lost
@@ -23,6 +24,10 @@ pub struct FranchiMsg {
     /// Push-sum running totals of the team averages (σ, and τ for the weights).
     pub sigma: [f64; DYN],
     pub tau: f64,
+    /// The latest change of the team's membership the sender knows of (zero: none), and the
+    /// smallest robot id it has heard of since: the count's anchor (see `membership`).
+    pub fault: FaultKey,
+    pub min_id: u32,
 }
 
 /// The full step a low byte refers to, for a receiver at step `now` (messages are never more
@@ -46,10 +51,13 @@ mod tests {
             centroid: [0.1, 0.2],
             sigma: [f64::MAX; DYN],
             tau: 0.5,
+            fault: FaultKey::default(),
+            min_id: 3,
         };
+        // Varints: degree, the key's three fields and min_id take one byte each here.
         assert_eq!(
             crate::net::encoded_len(&m),
-            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8
+            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8 + 3 + 1
         );
         for now in [0u64, 5, 255, 256, 1000, 70_000] {
             for back in 0..5u64.min(now + 1) {

@@ -16,6 +16,9 @@ pub enum Phase {
     Observe = 2,
     Mass = 3,
     Track = 4,
+    /// After a change of the team's membership: no excitation, no fit, while the team's
+    /// averages and centroid re-converge among the survivors (see `membership`).
+    Settle = 5,
 }
 
 impl Phase {
@@ -41,6 +44,40 @@ impl Phase {
     #[must_use]
     pub fn is_identification(self) -> bool {
         self != Phase::Track
+    }
+
+    /// Whether the phase excites the load and fits what comes after the kinematics (inertia,
+    /// observe, mass, track): n̂ and Σ‖ẑ_i‖² are frozen by then.
+    #[must_use]
+    pub fn after_spin(self) -> bool {
+        matches!(self, Phase::Inertia | Phase::Observe | Phase::Mass | Phase::Track)
+    }
+
+    /// The phase a team repeats from when its membership changed during this one: the fits of
+    /// that phase (and of the later ones, which use it) saw forces from a robot that had stopped.
+    /// A change in the spin phase needs no repeat (the spin only has to last until the
+    /// survivors' averages re-converge); one in the inertia phase repeats it; a later one
+    /// repeats observe and mass (J is of the load and unchanged: a crashed robot stays attached).
+    /// For `Settle` the caller knows what the team is settling for; `Observe` is the default.
+    #[must_use]
+    pub fn repeat_from(self) -> Phase {
+        match self {
+            Phase::Spin => Phase::Spin,
+            Phase::Inertia => Phase::Inertia,
+            Phase::Observe | Phase::Mass | Phase::Track | Phase::Settle => Phase::Observe,
+        }
+    }
+
+    /// Start of phase `p` on the unshifted clock (s).
+    #[must_use]
+    pub fn start_s(p: &FranchiPhases, phase: Phase) -> f64 {
+        match phase {
+            Phase::Spin | Phase::Settle => 0.0,
+            Phase::Inertia => p.spin_s,
+            Phase::Observe => p.spin_s + p.inertia_s,
+            Phase::Mass => p.spin_s + p.inertia_s + p.observe_s,
+            Phase::Track => p.identification_s(),
+        }
     }
 }
 

@@ -117,8 +117,67 @@ pub struct FranchiEstimator {
     /// Gain k_e (1/s) of the z_C observer.
     pub observer_k_e: f64,
     /// Steps between a velocity sample and its use, at least the channel's delay: a robot pairs
-    /// its own velocity of step s with a neighbour's of the same step.
-    pub delay_steps: u32,
+    /// its own velocity of step s with a neighbour's of the same step. Not given: derived from
+    /// the channel ([`FranchiEstimator::delay_for`]).
+    pub delay_steps: Option<u32>,
+    /// Steps without any message from a neighbour after which the neighbour is taken as gone
+    /// (crashed, or its link failed) and the link is dropped at this end. Not given: derived
+    /// from the channel so that lost messages alone almost never reach it
+    /// ([`FranchiEstimator::silence_for`]).
+    pub silence_steps: Option<u32>,
+    /// After the team's membership changes, the time its averages and its centroid get to
+    /// re-converge among the survivors before identification resumes (s).
+    pub settle_s: f64,
+}
+
+/// A sample of step s is repeated in the messages of steps s … s + HISTORY − 1.
+const REPEATS: u32 = super::msg::HISTORY as u32;
+
+impl FranchiEstimator {
+    /// The fewest steps between a sample and its use that the channel allows: a sample of step
+    /// s sent in round 0 arrives in round sR + L; it is used at the end of step s + D, round
+    /// (s + D)R + R − 1.
+    #[must_use]
+    pub fn min_delay(latency_rounds: u32, rounds_per_step: u32) -> u32 {
+        let r = rounds_per_step.max(1);
+        (latency_rounds + 1).saturating_sub(r).div_ceil(r).max(1)
+    }
+
+    /// The most: a pair tracker holds `pair::SLOTS` samples.
+    #[must_use]
+    pub fn max_delay() -> u32 {
+        (super::pair::SLOTS - 1) as u32
+    }
+
+    /// `delay_steps` as given, or derived: the channel's minimum, and on a lossy channel every
+    /// repeat of a sample given its chance to arrive before the sample is used (a sample is then
+    /// missing with probability p^HISTORY instead of p; a missing sample restarts the pair's
+    /// fit).
+    #[must_use]
+    pub fn delay_for(&self, latency_rounds: u32, rounds_per_step: u32, drop_prob: f64) -> u32 {
+        self.delay_steps.unwrap_or_else(|| {
+            let need = Self::min_delay(latency_rounds, rounds_per_step);
+            let extra = if drop_prob > 0.0 { REPEATS - 1 } else { 0 };
+            (need + extra).min(Self::max_delay()).max(need)
+        })
+    }
+
+    /// `silence_steps` as given, or derived: a live neighbour is silent for r rounds with
+    /// probability p^r (p = drop_prob); r is chosen so that p^r ≤ 10⁻¹², then the latency and
+    /// one step of margin are added. Without drops: the latency and three steps.
+    #[must_use]
+    pub fn silence_for(&self, latency_rounds: u32, rounds_per_step: u32, drop_prob: f64) -> u32 {
+        self.silence_steps.unwrap_or_else(|| {
+            let r = f64::from(rounds_per_step.max(1));
+            let quiet_rounds = if drop_prob > 0.0 && drop_prob < 1.0 {
+                ((1e-12f64).ln() / drop_prob.ln()).ceil()
+            } else {
+                2.0 * r
+            };
+            let steps = ((quiet_rounds + f64::from(latency_rounds)) / r).ceil() + 1.0;
+            steps.clamp(3.0, f64::from(u32::MAX)) as u32
+        })
+    }
 }
 
 impl Default for FranchiEstimator {
@@ -131,7 +190,9 @@ impl Default for FranchiEstimator {
             omega_gain: 1.0,
             warmup_s: 2.0,
             observer_k_e: 2.0,
-            delay_steps: 1,
+            delay_steps: None,
+            silence_steps: None,
+            settle_s: 5.0,
         }
     }
 }
