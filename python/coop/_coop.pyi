@@ -3,12 +3,13 @@
 from collections.abc import Callable, Iterable
 from typing import Any, final
 
-__all__ = ['__version__', 'WIRE_VERSION', 'RunMeta', 'run', 'run_batch', 'normalize', 'parse_toml', 'parse_json',
+__all__ = ['__version__', 'WIRE_VERSION', 'MAX_THREADS', 'RunMeta', 'run', 'run_batch', 'normalize', 'parse_toml', 'parse_json',
            'graph_of', 'to_toml', 'berman_analysis', 'wire_encode_f64', 'wire_decode_f64', 'workload_names',
            'workload_info', 'workload_scenario']
 
 __version__: str
 WIRE_VERSION: int
+MAX_THREADS: int
 
 @final
 class RunMeta:

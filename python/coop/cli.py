@@ -1,12 +1,15 @@
 """``python -m coop``: demo, run a scenario file, reproduce a paper.
 
-Errors exit non-zero with the message on stderr."""
+Bad input (a scenario that cannot run, a file that cannot be read, an output path that cannot
+be written — checked before the run) exits with status 2 and one line on stderr, no traceback.
+JSON output is strict JSON: NaN and infinities are written as ``null``."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
 import pathlib
 import sys
 from typing import Any
@@ -28,12 +31,72 @@ def _table(rows: list[dict[str, Any]], cols: list[str]) -> str:
     return "\n".join(out)
 
 
+def _finite(x: Any) -> Any:
+    """``x`` with every non-finite float (NaN, ±inf) replaced by None, recursively (numpy
+    numbers and arrays become Python ones): JSON has no NaN."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if hasattr(x, "tolist") and type(x).__module__ == "numpy":
+        return _finite(x.tolist())
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _dumps(x: Any) -> str:
+    """Strict JSON (``null`` for NaN and infinities)."""
+    return json.dumps(_finite(x), indent=2, allow_nan=False)
+
+
+class _BadPath(Exception):
+    """An output path the CLI cannot write: reported before anything runs."""
+
+
+def _writable(flag: str, path: str) -> pathlib.Path:
+    """Checks, before a run, that ``path`` can be written: not a directory, its directory exists
+    and is writable, and an existing file there is writable."""
+    p = pathlib.Path(path)
+    if p.is_dir():
+        raise _BadPath(f"{flag} {path}: is a directory, give a file name")
+    parent = p.parent if str(p.parent) else pathlib.Path(".")
+    if not parent.is_dir():
+        raise _BadPath(f"{flag} {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise _BadPath(f"{flag} {path}: directory {parent} is not writable")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise _BadPath(f"{flag} {path}: the file exists and is not writable")
+    return p
+
+
+def _plot_format(flag: str, p: pathlib.Path) -> None:
+    """The figure's format (its suffix) must be one matplotlib writes."""
+    suffix = p.suffix.lower().lstrip(".")
+    if not suffix:
+        return  # matplotlib's default, PNG
+    from .plot import _mpl
+
+    plt = _mpl()
+    formats = plt.figure().canvas.get_supported_filetypes()
+    plt.close("all")
+    if suffix not in formats:
+        raise _BadPath(f"{flag} {p}: matplotlib cannot write .{suffix} figures (use one of {', '.join(sorted(formats))})")
+
+
+def _one_line(e: BaseException) -> str:
+    """An exception's message on one line (a TOML parse error spans several)."""
+    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip() and set(ln.strip()) - set("|^ ")]
+    return " ".join(lines) if lines else type(e).__name__
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     """Berman's clustered distribution (3) with P and then PI control: one PNG, one table."""
     from .paper import berman
     from .plot import _mpl, plot_transport
     from .runner import run
 
+    _plot_format("--out", _writable("--out", args.out))
     rows = []
     results = []
     for label, (k, k_i) in (("P", (berman.K, 0.0)), ("PI", (berman.PI_K, berman.PI_K_I))):
@@ -61,8 +124,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run
     from .scenario import Scenario
 
+    if args.out:
+        _writable("--out", args.out)
+    if args.plot:
+        _plot_format("--plot", _writable("--plot", args.plot))
     sc = Scenario.from_file(args.file)
-    res = run(sc, progress=args.progress)
+    res = run(sc, progress=args.progress)  # validates first: bad input stops before anything runs
     if args.out:
         res.save(args.out)
     if args.plot:
@@ -72,11 +139,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         s["saved_to"] = str(args.out)
     if args.plot:
         s["plot"] = str(args.plot)
-    print(json.dumps(s, indent=2))
+    print(_dumps(s))
     return 0
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
+    if args.figures and pathlib.Path(args.figures).exists() and not pathlib.Path(args.figures).is_dir():
+        raise _BadPath(f"--figures {args.figures}: is a file, give a directory")
     if args.paper == "franchi":
         return _reproduce_franchi(args)
     if args.paper == "el-observer":
@@ -96,7 +165,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
             name = f"berman-pi-distribution-3.png" if key == "pi" else f"berman-distribution-{key}.png"
             res.plot(d / name)
     if args.json:
-        print(json.dumps(rep, indent=2))
+        print(_dumps(rep))
         return 0
     cols = ["distribution", "xi", "r_c_norm", "lambda_min_Q", "eps_eq26", "eps_eq29", "decay_rate_V_theory",
             "decay_rate_V_measured", "rotation_deg", "max_drift_m"]
@@ -120,7 +189,7 @@ def _reproduce_franchi(args: argparse.Namespace) -> int:
     for row in rows:
         row.pop("_results", None)
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(_dumps(rows))
         return 0
     cols = ["n", "sigma", "m_rel_err", "J_rel_err", "S_rel_err", "z_i_err_m", "z_C_err_m", "omega_rms_rel_err",
             "v_C_rms_rel_err", "track_v_rms_ideal", "track_v_rms_estimated", "track_w_rms_ideal",
@@ -145,7 +214,7 @@ def _reproduce_arms(args: argparse.Namespace, module: str) -> int:
     for row in rows:
         row.pop("_result", None)
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(_dumps(rows))
         return 0
     cols = ["case", "observer_err_final", "observer_err_peak", "task_err_final_m", "centroid_err_final_m",
             "task_vel_err_final"]
@@ -194,8 +263,11 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce, "bench": cmd_bench}[args.cmd](args)
-    except (CoopError, OSError) as e:
-        print(f"error: {e}", file=sys.stderr)
+    except (CoopError, OSError, _BadPath) as e:
+        print(f"error: {_one_line(e)}", file=sys.stderr)
+        return 2
+    except MemoryError as e:
+        print(f"error: out of memory: {_one_line(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

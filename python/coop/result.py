@@ -24,12 +24,13 @@ from __future__ import annotations
 
 import json
 import pathlib
+import zipfile
 from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
-from .errors import CoopError, NotRecorded
+from .errors import NotRecorded, ResultFormatError
 
 _ARRAYS = ("t", "payload_pose", "payload_com", "payload_twist", "robot_pos", "robot_force", "robot_vel",
            "alive", "network", "net_totals", "state_bytes", "joint_q", "joint_qd", "joint_tau", "wrench",
@@ -184,13 +185,53 @@ class Result:
         return p
 
 
+#: What a saved result must hold besides its JSON record (the arrays every run has).
+_REQUIRED = ("t", "alive", "net_totals", "state_bytes")
+
+
 def load(path: str | pathlib.Path) -> Result:
-    """Reads a result written by :meth:`Result.save`."""
-    with np.load(pathlib.Path(path), allow_pickle=False) as z:
-        extra = json.loads(z["__json__"].tobytes().decode())
-        if extra.get("format") != "coop-result-1":
-            raise CoopError(f"{path}: not a coop result file")
-        data: dict[str, Any] = {k: z[k] for k in z.files if k in _ARRAYS}
-        data["estimates"] = {k[len("estimate__"):]: z[k] for k in z.files if k.startswith("estimate__")}
+    """Reads a result written by :meth:`Result.save`. A file that is not one (not an ``.npz``,
+    or an archive without coop's record and arrays) raises :class:`coop.ResultFormatError` (a
+    ``ValueError``) naming the file and what is missing; a missing file is a
+    ``FileNotFoundError``."""
+    p = pathlib.Path(path)
+
+    def bad(why: str) -> ResultFormatError:
+        return ResultFormatError(f"{p}: not a coop result file ({why}); coop.load reads what Result.save wrote")
+
+    if p.is_file() and not zipfile.is_zipfile(p):
+        with p.open("rb") as f:
+            head = f.read(6)
+        raise bad("a single .npy array, not an .npz archive" if head == b"\x93NUMPY" else "not an .npz (zip) archive")
+    try:
+        z = np.load(p, allow_pickle=False)
+    except (FileNotFoundError, IsADirectoryError, PermissionError):
+        raise
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as e:
+        raise bad(f"not an .npz archive: {e}") from None
+    if not isinstance(z, np.lib.npyio.NpzFile):
+        raise bad("a single .npy array, not an .npz archive")
+    with z:
+        if "__json__" not in z.files:
+            raise bad(f"no '__json__' record among its arrays {sorted(z.files)[:8]}")
+        try:
+            extra = json.loads(z["__json__"].tobytes().decode())
+        except (ValueError, UnicodeDecodeError) as e:
+            raise bad(f"its '__json__' record is not JSON: {e}") from None
+        if not isinstance(extra, dict) or extra.get("format") != "coop-result-1":
+            fmt = extra.get("format") if isinstance(extra, dict) else None
+            raise bad(f"format {fmt!r}, expected 'coop-result-1'")
+        missing = [k for k in ("meta", "warnings", "cancelled", "net_fields") if k not in extra]
+        missing += [k for k in _REQUIRED if k not in z.files]
+        if missing:
+            raise bad(f"missing {', '.join(missing)}")
+        try:
+            data: dict[str, Any] = {k: z[k] for k in z.files if k in _ARRAYS}
+            data["estimates"] = {k[len("estimate__"):]: z[k] for k in z.files if k.startswith("estimate__")}
+        except (ValueError, OSError, zipfile.BadZipFile) as e:
+            raise bad(f"an array cannot be read: {e}") from None
     data.update(meta=extra["meta"], warnings=extra["warnings"], cancelled=extra["cancelled"], net_fields=extra["net_fields"])
-    return Result(data)
+    try:
+        return Result(data)
+    except (KeyError, TypeError, ValueError) as e:
+        raise bad(f"its metadata is incomplete: {e!r}") from None

@@ -76,11 +76,14 @@ def at_points(points_m: Iterable[Sequence[float]], mass_kg: Any = 0.0,
     if as_arrays:
         a = np.asarray(points_m if isinstance(points_m, np.ndarray) else list(points_m), dtype=np.float64)
         return arrays(a.reshape(0, 2) if a.size == 0 else a, mass_kg)
-    pts = [(float(p[0]), float(p[1])) for p in points_m]
-    masses = [float(mass_kg)] * len(pts) if isinstance(mass_kg, (int, float)) else [float(m) for m in mass_kg]
-    if len(masses) != len(pts):
-        from .errors import ScenarioError
+    from .errors import ScenarioError, _number, _numbers, _rows
 
+    pts = _rows("robots.attach_m", points_m, 2)
+    if np.ndim(mass_kg) == 0:
+        masses = [_number("robots.mass_kg", mass_kg)] * len(pts)
+    else:
+        masses = _numbers("robots.mass_kg", mass_kg)
+    if len(masses) != len(pts):
         raise ScenarioError("robots", f"{len(pts)} points but {len(masses)} masses")
     return [{"attach_m": [x, y], "mass_kg": m} for (x, y), m in zip(pts, masses)]
 
@@ -104,13 +107,19 @@ def on_circle(
     """Robots on a circle of ``radius_m`` about ``center_m``: at ``angles_deg`` (load frame,
     counter-clockwise from +x) or, without them, ``n`` robots equally spaced from angle 0.
     ``as_arrays=True`` returns columns (the same points to the last bit) instead of dicts."""
+    from .errors import ScenarioError, _number, _numbers, _whole
+
+    radius_m = _number("robots.radius_m", radius_m)
     if angles_deg is None:
         if n is None:
-            raise TypeError("on_circle needs n or angles_deg")
+            raise ScenarioError("robots", "on_circle needs n or angles_deg")
+        n = _whole("robots.n", n)
         angles_deg = [360.0 * i / n for i in range(n)]
-    elif n is not None and n != len(angles_deg):
-        raise TypeError(f"n = {n} but {len(angles_deg)} angles given")
-    cx, cy = center_m
+    else:
+        angles_deg = _numbers("robots.angles_deg", angles_deg)
+        if n is not None and _whole("robots.n", n) != len(angles_deg):
+            raise ScenarioError("robots.n", f"n = {n} but {len(angles_deg)} angles given")
+    cx, cy = _numbers("robots.center_m", center_m, 2)
     # math, not numpy's vectorised cos/sin: both forms must give the very same points.
     pts = [(cx + radius_m * math.cos(math.radians(a)), cy + radius_m * math.sin(math.radians(a))) for a in angles_deg]
     return at_points(pts, mass_kg, as_arrays=True) if as_arrays else at_points(pts, mass_kg)
@@ -125,6 +134,10 @@ def on_arc(n: int, radius_m: float, start_deg: float, end_deg: float, mass_kg: A
 def on_arc(n: int, radius_m: float, start_deg: float, end_deg: float, mass_kg: Any = 0.0,
            as_arrays: bool = False) -> Any:
     """``n`` robots equally spaced on an arc, both ends included (a clustered team)."""
+    from .errors import _number, _whole
+
+    n = _whole("robots.n", n)
+    start_deg, end_deg = _number("robots.start_deg", start_deg), _number("robots.end_deg", end_deg)
     step = (end_deg - start_deg) / (n - 1) if n >= 2 else 0.0
     angles = [start_deg + i * step for i in range(n)]
     if as_arrays:
@@ -137,10 +150,14 @@ def Link(length_m: float, mass_kg: float, com_m: float | None = None, inertia_kg
     """One arm link: joint to joint (or to the tool tip), its mass, its centre of mass on the
     link axis (default: the middle) and its inertia about that centre (default: a uniform rod,
     m l²/12), and the viscous friction of the joint that drives it."""
-    com = length_m / 2.0 if com_m is None else com_m
-    inertia = mass_kg * length_m ** 2 / 12.0 if inertia_kg_m2 is None else inertia_kg_m2
-    return {"length_m": float(length_m), "mass_kg": float(mass_kg), "com_m": float(com),
-            "inertia_kg_m2": float(inertia), "friction_n_m_s": float(friction_n_m_s)}
+    from .errors import _number
+
+    f = "robots.arm.links"
+    length_m, mass_kg = _number(f"{f}.length_m", length_m), _number(f"{f}.mass_kg", mass_kg)
+    com = length_m / 2.0 if com_m is None else _number(f"{f}.com_m", com_m)
+    inertia = mass_kg * length_m ** 2 / 12.0 if inertia_kg_m2 is None else _number(f"{f}.inertia_kg_m2", inertia_kg_m2)
+    return {"length_m": length_m, "mass_kg": mass_kg, "com_m": com,
+            "inertia_kg_m2": inertia, "friction_n_m_s": _number(f"{f}.friction_n_m_s", friction_n_m_s)}
 
 
 #: The reproduction's arm: three links of 0.5, 0.4, 0.2 m and 3, 2, 1 kg, joint friction 0.5 N·m·s.
@@ -158,6 +175,12 @@ def manipulators(n: int, grasp_radius_m: float = 0.2, base_radius_m: float = 1.0
     frame for a load starting at the origin with angle 0 (the scenario's default ``initial``);
     move them with the load if it starts elsewhere. The scenario places each arm on its grasp
     point by inverse kinematics and refuses one that cannot reach it."""
+    from .errors import _number, _whole
+
+    n = _whole("robots.n", n)
+    grasp_radius_m, base_radius_m = _number("robots.grasp_radius_m", grasp_radius_m), _number("robots.base_radius_m", base_radius_m)
+    base_mass_kg, base_friction_n_s_m = _number("robots.arm.base_mass_kg", base_mass_kg), _number("robots.arm.base_friction_n_s_m", base_friction_n_s_m)
+    start_deg = _number("robots.start_deg", start_deg)
     out = []
     for i in range(n):
         a = math.radians(start_deg) + 2 * math.pi * i / n

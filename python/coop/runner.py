@@ -5,12 +5,12 @@ from __future__ import annotations
 import pathlib
 import sys
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import Executor
 from typing import Any, Union
 
 from . import _coop
-from .errors import ScenarioError
+from .errors import ScenarioError, _whole
 from .result import Result
 from .robots import count
 from .scenario import Scenario
@@ -25,7 +25,20 @@ def _as_dict(s: ScenarioLike) -> dict:
         return s._d
     if isinstance(s, (str, pathlib.Path)):
         return Scenario.from_file(s)._d
-    return s if isinstance(s, dict) else dict(s)
+    if isinstance(s, dict):
+        return s
+    if isinstance(s, Mapping):
+        return dict(s)
+    raise ScenarioError("scenario", f"must be a coop.Scenario, a dict or a scenario file's path, got {type(s).__name__}")
+
+
+def _robot_steps(d: dict) -> float:
+    """Robot-steps of a scenario, for deciding whether to draw a bar: 0 when its fields are not
+    yet numbers (validation, which runs next, names the bad one)."""
+    try:
+        return float(d["duration_s"]) / float(d["dt_s"]) * count(d["robots"])
+    except (KeyError, TypeError, ValueError, ZeroDivisionError, IndexError, AttributeError):
+        return 0.0
 
 
 class ProgressBar:
@@ -63,10 +76,9 @@ def run(scenario: ScenarioLike, progress: Union[bool, Callable[[int, int], Any],
     d = _as_dict(scenario)
     cb: Callable[[int, int], Any] | None
     if progress is None:
-        steps = float(d.get("duration_s", 0)) / float(d.get("dt_s", 1) or 1)
-        cb = ProgressBar(d.get("name") or "coop") if sys.stderr.isatty() and steps * count(d.get("robots", [])) > 2e6 else None
+        cb = ProgressBar(str(d.get("name") or "coop")) if sys.stderr.isatty() and _robot_steps(d) > 2e6 else None
     elif progress is True:
-        cb = ProgressBar(d.get("name") or "coop")
+        cb = ProgressBar(str(d.get("name") or "coop"))
     elif progress is False:
         cb = None
     else:
@@ -92,9 +104,16 @@ def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None, t
     With an executor (any ``concurrent.futures.Executor``: processes, or Dask's client for many
     machines) each scenario is submitted to it as its own :func:`run`; ``threads`` must then be
     left out."""
-    ds = [_as_dict(s) for s in scenarios]
-    if threads is not None and int(threads) < 0:
-        raise ValueError(f"threads must be ≥ 0 (0: one per core), got {threads}")
+    ds = []
+    for i, s in enumerate(scenarios):
+        try:
+            ds.append(_as_dict(s))
+        except ScenarioError as e:
+            raise ScenarioError(f"scenarios[{i}].{e.field}", e.reason) from None
+    if threads is not None:
+        threads = _whole("threads", threads)
+        if threads > _coop.MAX_THREADS:
+            raise ValueError(f"threads: must be at most {_coop.MAX_THREADS} (0: one per core), got {threads}")
     if executor is None:
         return [Result(r) for r in _coop.run_batch(ds, 0 if threads is None else int(threads))]
     if threads is not None:

@@ -1,18 +1,28 @@
 """Scenario construction. A :class:`Scenario` is a thin, typed wrapper over the dict that the
 native core validates (the same format as a TOML or JSON scenario file); every field carries
 its unit in its name. Validation happens in Rust, before anything runs, and raises
-:class:`coop.ScenarioError` naming the field."""
+:class:`coop.ScenarioError` naming the field. The builders take Python or numpy numbers and
+lists or numpy arrays alike (numpy values become plain Python numbers), and refuse what is not a
+number where one is expected with a ScenarioError naming the scenario field."""
 
 from __future__ import annotations
 
 import copy
 import json
 import pathlib
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from . import _coop
+from .errors import ScenarioError, _maybe_number, _number, _numbers, _rows, _whole
 from .robots import count
+
+
+def _list(field: str, xs: Any) -> list:
+    """A sequence (list, tuple, numpy array) as a list; anything else is a ScenarioError."""
+    if isinstance(xs, (str, bytes, Mapping)) or not isinstance(xs, Iterable):
+        raise ScenarioError(field, f"must be a list, got {type(xs).__name__}")
+    return list(xs)
 
 
 class Payload:
@@ -24,16 +34,16 @@ class Payload:
     def _make(shape: dict, mass_kg, inertia_kg_m2, density_kg_m2, com_offset_m) -> dict:
         return {
             "shape": shape,
-            "mass_kg": None if mass_kg is None else float(mass_kg),
-            "inertia_kg_m2": None if inertia_kg_m2 is None else float(inertia_kg_m2),
-            "density_kg_m2": None if density_kg_m2 is None else float(density_kg_m2),
-            "com_offset_m": [float(c) for c in com_offset_m],
+            "mass_kg": _maybe_number("payload.mass_kg", mass_kg),
+            "inertia_kg_m2": _maybe_number("payload.inertia_kg_m2", inertia_kg_m2),
+            "density_kg_m2": _maybe_number("payload.density_kg_m2", density_kg_m2),
+            "com_offset_m": _numbers("payload.com_offset_m", com_offset_m, 2),
         }
 
     @staticmethod
     def disc(radius_m: float, mass_kg: float | None = None, inertia_kg_m2: float | None = None,
              density_kg_m2: float | None = None, com_offset_m: Sequence[float] = (0.0, 0.0)) -> dict:
-        return Payload._make({"kind": "disc", "radius_m": float(radius_m)}, mass_kg, inertia_kg_m2, density_kg_m2, com_offset_m)
+        return Payload._make({"kind": "disc", "radius_m": _number("payload.shape.radius_m", radius_m)}, mass_kg, inertia_kg_m2, density_kg_m2, com_offset_m)
 
     @staticmethod
     def ring(radius_m: float | None = None, mass_kg: float | None = None, inertia_kg_m2: float | None = None,
@@ -41,22 +51,27 @@ class Payload:
         """A hoop. Without ``radius_m`` it follows from a thin hoop's I = m r²."""
         if radius_m is None:
             if mass_kg is None or inertia_kg_m2 is None:
-                raise TypeError("ring needs radius_m, or both mass_kg and inertia_kg_m2")
-            radius_m = (float(inertia_kg_m2) / float(mass_kg)) ** 0.5
-        return Payload._make({"kind": "ring", "radius_m": float(radius_m), "width_m": float(width_m)},
+                raise ScenarioError("payload.shape.radius_m", "ring needs radius_m, or both mass_kg and inertia_kg_m2")
+            m, i = _number("payload.mass_kg", mass_kg), _number("payload.inertia_kg_m2", inertia_kg_m2)
+            if not (m > 0 and i > 0):
+                raise ScenarioError("payload.mass_kg", f"must be > 0 with inertia_kg_m2 > 0 to give the radius, got {m} and {i}")
+            radius_m = (i / m) ** 0.5
+        return Payload._make({"kind": "ring", "radius_m": _number("payload.shape.radius_m", radius_m),
+                              "width_m": _number("payload.shape.width_m", width_m)},
                              mass_kg, inertia_kg_m2, density_kg_m2, com_offset_m)
 
     @staticmethod
     def box(half_extents_m: Sequence[float], mass_kg: float | None = None, inertia_kg_m2: float | None = None,
             density_kg_m2: float | None = None, com_offset_m: Sequence[float] = (0.0, 0.0)) -> dict:
-        return Payload._make({"kind": "box", "half_extents_m": [float(h) for h in half_extents_m]},
+        return Payload._make({"kind": "box", "half_extents_m": _numbers("payload.shape.half_extents_m", half_extents_m, 2)},
                              mass_kg, inertia_kg_m2, density_kg_m2, com_offset_m)
 
     @staticmethod
     def polygon(vertices_m: Sequence[Sequence[float]], mass_kg: float | None = None, inertia_kg_m2: float | None = None,
                 density_kg_m2: float | None = None, com_offset_m: Sequence[float] = (0.0, 0.0)) -> dict:
-        """A convex polygon, vertices counter-clockwise."""
-        return Payload._make({"kind": "polygon", "vertices_m": [[float(x), float(y)] for x, y in vertices_m]},
+        """A convex polygon: at least 3 distinct vertices, counter-clockwise, going round once (a
+        self-intersecting or clockwise outline is refused naming ``payload.shape.vertices_m``)."""
+        return Payload._make({"kind": "polygon", "vertices_m": _rows("payload.shape.vertices_m", vertices_m, 2)},
                              mass_kg, inertia_kg_m2, density_kg_m2, com_offset_m)
 
 
@@ -65,55 +80,66 @@ def Noise(velocity_std_m_s: float = 0.0, force_std_n: float = 0.0, joint_pos_std
     """Gaussian sensor noise per component, from each robot's own seeded stream. Force robots:
     contact velocity, own force. Manipulators: joint positions (rad, or m for the base), joint
     velocities, wrist wrench (N, N·m)."""
-    return {"velocity_std_m_s": float(velocity_std_m_s), "force_std_n": float(force_std_n),
-            "joint_pos_std": float(joint_pos_std), "joint_vel_std": float(joint_vel_std),
-            "wrench_std": float(wrench_std)}
+    return {"velocity_std_m_s": _number("noise.velocity_std_m_s", velocity_std_m_s),
+            "force_std_n": _number("noise.force_std_n", force_std_n),
+            "joint_pos_std": _number("noise.joint_pos_std", joint_pos_std),
+            "joint_vel_std": _number("noise.joint_vel_std", joint_vel_std),
+            "wrench_std": _number("noise.wrench_std", wrench_std)}
 
 
 def LinkFailure(a: int, b: int, t0_s: float, t1_s: float) -> dict:
     """Edge {a, b} down in both directions over [t0_s, t1_s]."""
-    return {"a": int(a), "b": int(b), "t0_s": float(t0_s), "t1_s": float(t1_s)}
+    f = "channel.link_failures"
+    return {"a": _whole(f"{f}.a", a), "b": _whole(f"{f}.b", b), "t0_s": _number(f"{f}.t0_s", t0_s),
+            "t1_s": _number(f"{f}.t1_s", t1_s)}
 
 
 def Crash(robot: int, t_s: float) -> dict:
     """Robot stops for good at t_s (crash-stop)."""
-    return {"robot": int(robot), "t_s": float(t_s)}
+    return {"robot": _whole("channel.crashes.robot", robot), "t_s": _number("channel.crashes.t_s", t_s)}
 
 
 def Channel(latency_rounds: int = 1, drop_prob: float = 0.0, byte_budget_per_round: int | None = None,
             link_failures: Sequence[dict] = (), crashes: Sequence[dict] = ()) -> dict:
     """The channel model of every directed edge, plus scheduled faults."""
-    return {"latency_rounds": int(latency_rounds), "drop_prob": float(drop_prob),
-            "byte_budget_per_round": None if byte_budget_per_round is None else int(byte_budget_per_round),
-            "link_failures": list(link_failures), "crashes": list(crashes)}
+    return {"latency_rounds": _whole("channel.latency_rounds", latency_rounds),
+            "drop_prob": _number("channel.drop_prob", drop_prob),
+            "byte_budget_per_round": None if byte_budget_per_round is None
+            else _whole("channel.byte_budget_per_round", byte_budget_per_round),
+            "link_failures": _list("channel.link_failures", link_failures), "crashes": _list("channel.crashes", crashes)}
 
 
 def Friction(viscous_n_s_per_m: float = 0.0, viscous_n_m_s_per_rad: float = 0.0, coulomb_n: float = 0.0,
              coulomb_n_m: float = 0.0) -> dict:
     """Ground friction on the payload, at its centre of mass: viscous (explicit) and Coulomb
     (solved implicitly per step, so it sticks and slips without chattering)."""
-    return {"viscous_n_s_per_m": float(viscous_n_s_per_m), "viscous_n_m_s_per_rad": float(viscous_n_m_s_per_rad),
-            "coulomb_n": float(coulomb_n), "coulomb_n_m": float(coulomb_n_m)}
+    return {"viscous_n_s_per_m": _number("friction.viscous_n_s_per_m", viscous_n_s_per_m),
+            "viscous_n_m_s_per_rad": _number("friction.viscous_n_m_s_per_rad", viscous_n_m_s_per_rad),
+            "coulomb_n": _number("friction.coulomb_n", coulomb_n), "coulomb_n_m": _number("friction.coulomb_n_m", coulomb_n_m)}
 
 
 def Wall(from_m: Sequence[float], to_m: Sequence[float], thickness_m: float = 0.05) -> dict:
-    return {"kind": "wall", "from_m": [float(v) for v in from_m], "to_m": [float(v) for v in to_m], "thickness_m": float(thickness_m)}
+    """A wall from one point to another (world frame); it must not touch the payload where it starts."""
+    return {"kind": "wall", "from_m": _numbers("obstacles.from_m", from_m, 2), "to_m": _numbers("obstacles.to_m", to_m, 2),
+            "thickness_m": _number("obstacles.thickness_m", thickness_m)}
 
 
 def Box(center_m: Sequence[float], half_extents_m: Sequence[float], angle_rad: float = 0.0) -> dict:
-    return {"kind": "box", "center_m": [float(v) for v in center_m], "half_extents_m": [float(v) for v in half_extents_m],
-            "angle_rad": float(angle_rad)}
+    """A box obstacle (world frame); it must not touch the payload where it starts."""
+    return {"kind": "box", "center_m": _numbers("obstacles.center_m", center_m, 2),
+            "half_extents_m": _numbers("obstacles.half_extents_m", half_extents_m, 2),
+            "angle_rad": _number("obstacles.angle_rad", angle_rad)}
 
 
 def Record(every: int = 1, channels: Sequence[str] | None = None, max_bytes: int | None = None) -> dict:
     """What to keep: one sample every ``every`` steps, of ``channels`` (payload, robots,
     forces, velocities, estimates, network; manipulators also joints, torques, wrenches, arms).
     t = 0 and the last instant are always kept."""
-    d: dict[str, Any] = {"every": int(every)}
+    d: dict[str, Any] = {"every": _whole("record.every", every)}
     if channels is not None:
-        d["channels"] = list(channels)
+        d["channels"] = _list("record.channels", channels)
     if max_bytes is not None:
-        d["max_bytes"] = int(max_bytes)
+        d["max_bytes"] = _whole("record.max_bytes", max_bytes)
     return d
 
 
@@ -126,10 +152,12 @@ class Scenario:
                  rounds_per_step: int = 1, initial: dict | None = None, friction: dict | None = None,
                  obstacles: Sequence[dict] = (), seed: int = 0, record: dict | None = None,
                  execution: dict | None = None, name: str = "", grasp: dict | None = None) -> None:
-        d: dict[str, Any] = {"name": name, "payload": payload, "robots": robots if isinstance(robots, dict) else list(robots),
+        d: dict[str, Any] = {"name": name, "payload": payload,
+                             "robots": robots if isinstance(robots, dict) else _list("robots", robots),
                              "algorithm": algorithm,
-                             "duration_s": float(duration_s), "dt_s": float(dt_s), "rounds_per_step": int(rounds_per_step),
-                             "seed": int(seed), "obstacles": list(obstacles)}
+                             "duration_s": _number("duration_s", duration_s), "dt_s": _number("dt_s", dt_s),
+                             "rounds_per_step": _whole("rounds_per_step", rounds_per_step),
+                             "seed": _whole("seed", seed), "obstacles": _list("obstacles", obstacles)}
         for key, val in (("graph", graph), ("noise", noise), ("channel", channel), ("initial", initial),
                          ("friction", friction), ("record", record), ("execution", execution),
                          ("grasp", grasp)):
@@ -139,6 +167,8 @@ class Scenario:
 
     @classmethod
     def from_dict(cls, d: dict) -> "Scenario":
+        if not isinstance(d, Mapping):
+            raise ScenarioError("scenario", f"must be a dict of the scenario file's keys, got {type(d).__name__}")
         s = cls.__new__(cls)
         s._d = copy.deepcopy(dict(d))
         return s
@@ -147,7 +177,11 @@ class Scenario:
     def from_file(cls, path: str | pathlib.Path) -> "Scenario":
         """A TOML (``.toml``) or JSON scenario file. Unknown keys are ScenarioErrors."""
         p = pathlib.Path(path)
-        text = p.read_text()
+        try:
+            text = p.read_bytes().decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise ScenarioError(str(p), f"not a UTF-8 text file (byte 0x{e.object[e.start]:02x} at offset {e.start}): "
+                                        "a scenario file is TOML or JSON text") from None
         d = _coop.parse_json(text) if p.suffix.lower() == ".json" else _coop.parse_toml(text)
         return cls.from_dict(d)
 
@@ -199,9 +233,10 @@ class Grasp:
     @staticmethod
     def compliant(stiffness_n_per_m: float, damping_n_s_per_m: float, stiffness_n_m_per_rad: float,
                   damping_n_m_s_per_rad: float) -> dict:
-        return {"kind": "compliant", "stiffness_n_per_m": float(stiffness_n_per_m),
-                "damping_n_s_per_m": float(damping_n_s_per_m), "stiffness_n_m_per_rad": float(stiffness_n_m_per_rad),
-                "damping_n_m_s_per_rad": float(damping_n_m_s_per_rad)}
+        return {"kind": "compliant", "stiffness_n_per_m": _number("grasp.stiffness_n_per_m", stiffness_n_per_m),
+                "damping_n_s_per_m": _number("grasp.damping_n_s_per_m", damping_n_s_per_m),
+                "stiffness_n_m_per_rad": _number("grasp.stiffness_n_m_per_rad", stiffness_n_m_per_rad),
+                "damping_n_m_s_per_rad": _number("grasp.damping_n_m_s_per_rad", damping_n_m_s_per_rad)}
 
     @staticmethod
     def released() -> dict:

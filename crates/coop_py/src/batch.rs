@@ -155,6 +155,12 @@ pub fn run_batch<'py>(
         });
         specs.push(spec.map_err(|e| e.into_pyerr(py))?);
     }
+    if threads > coop_core::scenario::MAX_THREADS {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "threads: must be at most {} (0: one per core), got {threads}",
+            coop_core::scenario::MAX_THREADS
+        )));
+    }
     let exec = Exec::new(threads).map_err(|e| Failure::Core(e).into_pyerr(py))?;
     let built = py.detach(|| exec.map_into(specs, |spec| guard(|| Plan::build(spec))));
     let mut plans = Vec::with_capacity(built.len());

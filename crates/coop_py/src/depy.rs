@@ -7,9 +7,13 @@
 //! dicts, lists and tuples itself and hands everything else (numbers, strings, enums,
 //! dataclasses, other mappings and sequences) to pythonize, so values and error messages are
 //! pythonize's own.
+//!
+//! numpy values are read as the Python values they stand for: a numpy scalar (`np.float32(0.1)`,
+//! `np.int64(3)`, `np.bool_`) or array where a number or a list is expected goes through its
+//! `tolist()` first (pythonize knows only Python's own number types, and would refuse them).
 
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use pythonize::{Depythonizer, PythonizeError};
 use serde::de::{self, DeserializeSeed, MapAccess, SeqAccess, Visitor};
 
@@ -17,6 +21,31 @@ use serde::de::{self, DeserializeSeed, MapAccess, SeqAccess, Visitor};
 pub struct Depy<'py>(pub Bound<'py, PyAny>);
 
 type Result<T> = std::result::Result<T, PythonizeError>;
+
+/// `obj`, or for a numpy scalar or array the plain Python value it holds (`tolist()`). Python's
+/// own types are passed through without a look at their type's module (the common case, once
+/// per value of a scenario).
+fn plain(obj: Bound<'_, PyAny>) -> Result<Bound<'_, PyAny>> {
+    if obj.is_instance_of::<PyFloat>()
+        || obj.is_instance_of::<PyInt>()
+        || obj.is_instance_of::<PyDict>()
+        || obj.is_instance_of::<PyList>()
+        || obj.is_instance_of::<PyString>()
+        || obj.is_instance_of::<PyTuple>()
+        || obj.is_instance_of::<PyBool>()
+        || obj.is_none()
+    {
+        return Ok(obj);
+    }
+    let numpy = obj
+        .get_type()
+        .module()
+        .is_ok_and(|m| m.to_str().is_ok_and(|m| m == "numpy"));
+    if numpy && obj.hasattr("tolist")? {
+        return Ok(obj.call_method0("tolist")?);
+    }
+    Ok(obj)
+}
 
 macro_rules! forward {
     ($($method:ident),* $(,)?) => {$(
@@ -185,7 +214,7 @@ impl<'de> MapAccess<'de> for Dict<'_> {
         let v = self.value.take().ok_or_else(|| {
             <PythonizeError as de::Error>::custom("a dict value read before its key")
         })?;
-        seed.deserialize(Depy(v))
+        seed.deserialize(Depy(plain(v)?))
     }
 
     fn size_hint(&self) -> Option<usize> {
@@ -215,7 +244,7 @@ impl<'de> SeqAccess<'de> for Seq<'_> {
         match self.items.next() {
             Some(item) => {
                 self.left = self.left.saturating_sub(1);
-                seed.deserialize(Depy(item?)).map(Some)
+                seed.deserialize(Depy(plain(item?)?)).map(Some)
             }
             None => Ok(None),
         }

@@ -134,6 +134,7 @@ fn wire_decode_f64(py: Python<'_>, data: &[u8]) -> PyResult<(u32, u32, u64, u64,
 fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("WIRE_VERSION", coop_core::net::wire::WIRE_VERSION)?;
+    m.add("MAX_THREADS", coop_core::scenario::MAX_THREADS)?;
     m.add_class::<results::RunMeta>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;

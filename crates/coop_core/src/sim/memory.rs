@@ -60,6 +60,10 @@ fn parts<A: Agent>(plan: &Plan, heap_per_robot: u64, world_per_robot: u64) -> Me
     let probes = n * width * 8 * if permuted { 2 } else { 1 };
     let plan_bytes = n * (std::mem::size_of::<RobotSpec>() as u64 + 24 + 4) + 4 * e;
     let (_, _, recording) = recording_bytes(spec);
+    // What the run hands back once its agents are still held: per robot the final counters
+    // (64 B) and state size, the agents by id to read them, then the same counters and sizes
+    // as the arrays the binding returns.
+    let output = n * (2 * std::mem::size_of::<crate::net::NetCounters>() as u64 + 16 + 16);
     MemoryEstimate {
         parts: vec![
             ("agents", agents),
@@ -68,6 +72,7 @@ fn parts<A: Agent>(plan: &Plan, heap_per_robot: u64, world_per_robot: u64) -> Me
             ("world", n * world_per_robot),
             ("scenario", plan_bytes),
             ("recording", recording),
+            ("results", output),
         ],
     }
 }
