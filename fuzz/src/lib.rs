@@ -4,5 +4,7 @@
 //! pseudo-random inputs (and on any saved corpus or crash files), so they can be exercised
 //! without cargo-fuzz.
 
+pub mod alloc;
 pub mod router;
+pub mod scenario;
 pub mod wire;

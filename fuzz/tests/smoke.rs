@@ -1,11 +1,15 @@
 //! Drives the fuzz checks without libFuzzer, on stable: pseudo-random inputs, plus every file
 //! in `corpus/<target>/` and `artifacts/<target>/` if those exist (so a crash found by
 //! `cargo fuzz` can be replayed here). `COOP_FUZZ_SMOKE_ITERS` sets the number of random inputs
-//! per target (default 2000).
+//! per target (default 2000). The `scenario` target's allocation caps hold here too: this test
+//! binary runs on the same capped, counting allocator.
 
 use arbitrary::{Arbitrary, Unstructured};
 use coop_fuzz::router::{Case, RoundIn, SendIn, Stats};
 use std::path::Path;
+
+#[global_allocator]
+static ALLOC: coop_fuzz::alloc::Capped = coop_fuzz::alloc::Capped;
 
 fn iters() -> u64 {
     std::env::var("COOP_FUZZ_SMOKE_ITERS")
@@ -207,6 +211,158 @@ fn router_smoke() {
             && total.void_rounds > 0
             && total.wire_failures > 0
             && total.invalid_channels > 0,
+        "{total:?}"
+    );
+}
+
+/// The scenario files in `examples/` (the seed corpus is a few of them).
+fn example_scenarios() -> Vec<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let mut out: Vec<(String, String)> = std::fs::read_dir(&dir)
+        .expect("examples/")
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "toml"))
+        .map(|e| {
+            let p = e.path();
+            (p.display().to_string(), std::fs::read_to_string(&p).expect("readable"))
+        })
+        .collect();
+    out.sort();
+    out.into_iter().map(|(_, t)| t).collect()
+}
+
+/// Where each number token of `text` starts and ends.
+fn number_spans(text: &str) -> Vec<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        let starts = (b[i].is_ascii_digit() || b[i] == b'-')
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'));
+        if starts {
+            let j = (i + 1..b.len())
+                .find(|&j| !(b[j].is_ascii_digit() || b".eE+-_".contains(&b[j])))
+                .unwrap_or(b.len());
+            out.push((i, j));
+            i = j;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Values that are wrong somewhere: non-finite, negative, zero, huge, tiny, wrong types.
+const ODD_VALUES: [&str; 18] = [
+    "nan", "inf", "-inf", "-1", "0", "-0.0", "1e308", "1e-320", "18446744073709551616",
+    "4294967296", "4294967295", "100000", "\"x\"", "[]", "{}", "true", "0.5", "2",
+];
+
+/// `text` with one structured change chosen by `seed`: a number replaced by an odd value, a
+/// line deleted or duplicated, a cut, or random bytes spliced in.
+fn mutate(text: &str, seed: u64) -> Vec<u8> {
+    let r = bytes(seed, 16);
+    let pick = |k: usize, n: usize| {
+        (u64::from_le_bytes(r[k..k + 8].try_into().unwrap()) % n.max(1) as u64) as usize
+    };
+    let lines: Vec<&str> = text.lines().collect();
+    match r[0] % 6 {
+        0 | 1 => {
+            let spans = number_spans(text);
+            if spans.is_empty() {
+                return text.as_bytes().to_vec();
+            }
+            let (a, b) = spans[pick(0, spans.len())];
+            let v = ODD_VALUES[pick(8, ODD_VALUES.len())];
+            format!("{}{v}{}", &text[..a], &text[b..]).into_bytes()
+        }
+        2 => {
+            let k = pick(0, lines.len());
+            let mut l = lines.clone();
+            l.remove(k);
+            l.join("\n").into_bytes()
+        }
+        3 => {
+            let k = pick(0, lines.len());
+            let mut l = lines.clone();
+            l.insert(k, lines[k]);
+            l.join("\n").into_bytes()
+        }
+        4 => text.as_bytes()[..pick(0, text.len())].to_vec(),
+        _ => {
+            let at = pick(0, text.len());
+            let mut v = text.as_bytes()[..at].to_vec();
+            v.extend(bytes(seed ^ 0x5CE, 1 + pick(8, 12)));
+            v.extend(&text.as_bytes()[at..]);
+            v
+        }
+    }
+}
+
+/// A team far larger than any input libFuzzer writes (the memory estimate and the caps must
+/// hold), written as TOML.
+fn big_team(n: usize, graph: &str, extra: &str) -> String {
+    let mut s = format!(
+        "duration_s = 1.0\ndt_s = 0.01\n{extra}\n[payload]\nmass_kg = 1.0\nshape = {{ kind = \"disc\", radius_m = 1.0 }}\n[graph]\n{graph}\n[algorithm]\nkind = \"consensus\"\n"
+    );
+    for i in 0..n {
+        let a = i as f64 * std::f64::consts::TAU / n as f64;
+        s += &format!("[[robots]]\nattach_m = [{}, {}]\n", a.cos(), a.sin());
+    }
+    s
+}
+
+#[test]
+fn scenario_smoke() {
+    let mut total = coop_fuzz::scenario::Stats::default();
+    for s in saved_inputs("scenario") {
+        total.add(coop_fuzz::scenario::run(&s));
+    }
+    let examples = example_scenarios();
+    assert!(!examples.is_empty());
+    let mut texts = Vec::new();
+    for t in &examples {
+        let st = coop_fuzz::scenario::run(t.as_bytes());
+        assert_eq!(st.plans, 1, "an example scenario does not build: {st:?}\n{t}");
+        total.add(st);
+        // The same scenario as JSON.
+        let spec = coop_core::scenario::from_toml_str(t).unwrap();
+        let j = serde_json::to_string_pretty(&spec).unwrap();
+        let st = coop_fuzz::scenario::run(j.as_bytes());
+        assert_eq!(st.plans, 1, "an example scenario as JSON does not build: {st:?}");
+        total.add(st);
+        texts.push(t.clone());
+        texts.push(j);
+    }
+    for i in 0..iters() {
+        let t = &texts[(i % texts.len() as u64) as usize];
+        let mut m = mutate(t, i);
+        // Now and then a second change on top.
+        if i % 3 == 0 {
+            m = mutate(&String::from_utf8_lossy(&m), i + 7_000_000);
+        }
+        total.add(coop_fuzz::scenario::run(&m));
+        total.add(coop_fuzz::scenario::run(&bytes(i, (i % 256) as usize)));
+    }
+    // Big teams: built or refused, under the allocation caps either way.
+    let before = coop_fuzz::alloc::peak();
+    for (n, graph, extra) in [
+        (3000, "kind = \"complete\"", ""),
+        (20_000, "kind = \"k_nearest\"\nk = 4", ""),
+        (20_000, "kind = \"ring\"", "[execution]\nmax_memory_bytes = 1\nthreads = 20000"),
+        (5000, "kind = \"ring\"", "[record]\nevery = 1\n[execution]\nlocality = \"graph\""),
+    ] {
+        let st = coop_fuzz::scenario::run(big_team(n, graph, extra).as_bytes());
+        assert_eq!(st.parsed, 1, "{st:?}");
+        total.add(st);
+    }
+    eprintln!(
+        "scenario smoke: {total:?}; peak heap {} MiB (was {} MiB before the big teams)",
+        coop_fuzz::alloc::peak() >> 20,
+        before >> 20
+    );
+    assert!(
+        total.parse_errors > 0 && total.parsed > 0 && total.invalid > 0 && total.plans > 0,
         "{total:?}"
     );
 }
