@@ -138,6 +138,10 @@ pub struct FranchiAgent {
     /// The common step at which the survivors restart the centroid iteration after the last
     /// membership change.
     centroid_restart_k: Option<u64>,
+    /// The body's turn since the centroid iteration last restarted (this robot's ω̂, summed),
+    /// and the team's mean of x_i turned to now by it (see [`FranchiAgent::z_i`]).
+    body_turn: Rotation2<f64>,
+    drift_in_world: Vector2<f64>,
     /// Current step and its measurements.
     k: u64,
     v_now: Vector2<f64>,
@@ -209,6 +213,8 @@ impl FranchiAgent {
             min_id: ctx.id,
             isolated_at: None,
             centroid_restart_k: None,
+            body_turn: Rotation2::identity(),
+            drift_in_world: Vector2::zeros(),
             k: 0,
             v_now: Vector2::zeros(),
             zero_sum_force: Vector2::zeros(),
@@ -395,6 +401,16 @@ impl FranchiAgent {
         k as f64 * dt
     }
 
+    /// ẑ_i: the centroid iteration's x_i less the team's mean of x_i. The iteration keeps
+    /// Σ x_i = 0 only while every exchange is applied at both ends with exactly opposite
+    /// z_ij = −z_ji: a message lost in one direction, or two ends' slightly different ẑ_ij,
+    /// moves Σ x_i, and every x_i carries the common drift. Its mean is a team average like
+    /// the others, by push-sum with running sums (drop-proof), taken in the body frame of the
+    /// last restart (where the drift barely moves) and turned to now.
+    fn z_i(&self) -> Vector2<f64> {
+        self.centroid.estimate() - self.drift_in_world
+    }
+
     fn is_anchor(&self) -> bool {
         if self.fault.epoch == 0 {
             self.anchor
@@ -482,7 +498,7 @@ impl FranchiAgent {
                 self.own_v.get(s),
             ) {
                 // v_C = v_Ci − ω (z_i + z_C)^⊥, then v̇_C = m⁻¹ n f_mean.
-                let z_i = Rotation2::new(self.turn(self.k, s)) * self.centroid.estimate();
+                let z_i = Rotation2::new(self.turn(self.k, s)) * self.z_i();
                 let v_c = v - w * perp(&(z_i + zc));
                 let phi = Matrix2x1::new(n * avg[0], n * avg[1]);
                 self.m_lls.update(&self.sh.lls, &v_c, &phi);
@@ -526,13 +542,14 @@ impl FranchiAgent {
     /// ignored by everyone, which keeps the restart symmetric.
     fn restart_centroid(&mut self) {
         self.centroid = CentroidEstimator::new(self.degree);
+        self.body_turn = Rotation2::identity();
         self.centroid_epoch = self.k + 1;
     }
 
     /// Everything the law needs, predicted to the current step; `None` while any is unknown.
     fn knowledge(&self) -> Option<Knowledge> {
         let w = self.omega_now()?;
-        let z_i = self.centroid.estimate();
+        let z_i = self.z_i();
         let z_c = Rotation2::new(self.turn(self.s_done?, self.k)) * self.zc_at_s?;
         Some(Knowledge {
             mass_kg: 1.0 / self.m_inv?,
@@ -551,7 +568,7 @@ impl FranchiAgent {
         let x = self.sh.spec.excitation;
         self.zero_sum_force = Vector2::zeros();
         self.common_force = Vector2::zeros();
-        self.z_i_used = self.centroid.estimate();
+        self.z_i_used = self.z_i();
         self.torque_cmd.put(self.k, 0.0);
         match phase {
             Phase::Spin => {
@@ -622,10 +639,10 @@ impl FranchiAgent {
         ProbeRow {
             phase: phase as u8 as f64,
             omega: w.unwrap_or(f64::NAN),
-            z_i: if kin { self.centroid.estimate() } else { nan2 },
+            z_i: if kin { self.z_i() } else { nan2 },
             z_c,
             v_c: w.map_or(nan2, |w| {
-                self.v_now - w * perp(&(self.centroid.estimate() + z_c))
+                self.v_now - w * perp(&(self.z_i() + z_c))
             }),
             m: self.m_inv.map_or(f64::NAN, |t| 1.0 / t),
             j: self.j_inv.map_or(f64::NAN, |t| 1.0 / t),
@@ -657,13 +674,18 @@ impl Agent for FranchiAgent {
             let rot = Rotation2::new(turn);
             self.centroid.set(rot * self.centroid.estimate());
             self.last_turn = Some((self.k, rot));
+            self.body_turn = rot * self.body_turn;
         }
         self.k = local.step;
         self.v_now = local.v_contact_in_world;
         self.own_v.put(self.k, self.v_now);
         let mean = self.mean();
         let v_rel = self.v_now - Vector2::new(mean[0], mean[1]);
-        let z_i = self.centroid.estimate();
+        // The team's mean of x_i, which the iteration should keep at zero (its drift), turned
+        // from the body frame of the last restart to now.
+        self.drift_in_world = self.body_turn * Vector2::new(mean[8], mean[9]);
+        let x_in_body = self.body_turn.inverse() * self.centroid.estimate();
+        let z_i = self.z_i();
         // The consensus tracks only what is not known in closed form: the zero-sum part of last
         // step's command adds nothing to f_mean and a known torque to η (added back in use).
         // Under the identification laws every robot's remainder is then the same, so the
@@ -688,6 +710,9 @@ impl Agent for FranchiAgent {
             // The anchor is robot 0 by convention: a fact of its own id, not of the team; after
             // a membership change, the smallest id heard since (robot 0 may be gone).
             if self.is_anchor() { 1.0 } else { 0.0 },
+            // x_i in the body frame of the last restart: its team mean is the iteration's drift.
+            x_in_body.x,
+            x_in_body.y,
         ]);
         match self.dynamic.as_mut() {
             None => self.dynamic = Some(PushSum::new(r)),

@@ -9,8 +9,9 @@ use serde::{Deserialize, Serialize};
 pub const HISTORY: usize = 4;
 
 /// Inputs of the team averages, in order: contact velocity (2), ‖v_Ci − v̄‖² (1), ‖ẑ_i‖² (1),
-/// applied force less its known zero-sum part (2), η's summand (1), the anchor's indicator (1).
-pub const DYN: usize = 8;
+/// applied force less its known zero-sum part (2), η's summand (1), the anchor's indicator (1),
+/// the centroid iteration's x_i in the body frame (2: its mean is the iteration's drift).
+pub const DYN: usize = 10;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FranchiMsg {
