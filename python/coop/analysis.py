@@ -170,6 +170,10 @@ def summary(res: Any) -> dict:
 
 #: The phase codes of the ``phase`` probe.
 FRANCHI_PHASES = ("spin", "inertia", "observe", "mass", "track")
+#: The ``phase`` probe's value while a team re-converges after a membership change.
+FRANCHI_SETTLE = 5
+#: Every ``valid`` bit (kinematics, Σ‖z_i‖², J, z_C, m, tracking).
+FRANCHI_VALID_ALL = 63
 
 
 @dataclass(frozen=True)
@@ -203,13 +207,27 @@ def franchi_truth(res: Any) -> FranchiTruth:
 
 
 def franchi_phase_times(res: Any) -> dict[str, float]:
-    """Start time of each phase (s), from the scenario."""
+    """Start time of each phase (s): from the scenario, except where the robots re-scheduled
+    identification after a membership change (a crash), where it is read off their ``phase``
+    probes (the last time the live robots entered the phase)."""
     ph = res.scenario["algorithm"]["phases"]
     out, t = {}, 0.0
     for name in FRANCHI_PHASES[:-1]:
         out[name] = t
         t += float(ph[f"{name}_s"])
     out["track"] = t
+    phase = res.estimates.get("phase") if hasattr(res, "estimates") else None
+    if phase is not None and phase.size and np.nanmax(phase) == FRANCHI_SETTLE:
+        alive = res.robots.alive
+        p = np.where(alive, phase[..., 0], np.nan)
+        for i, name in enumerate(FRANCHI_PHASES):
+            # Samples at which every live robot is in phase i, the one before not.
+            inside = np.all((p == i) | np.isnan(p), axis=1) & np.any(p == i, axis=1)
+            starts = np.flatnonzero(inside & ~np.r_[False, inside[:-1]])
+            if starts.size:
+                out[name] = float(res.t[starts[-1]])
+            elif name == "track":
+                out[name] = float("inf")
     return out
 
 
@@ -239,8 +257,13 @@ def _ratio(a: float, b: float) -> float:
     return a / b if b > 0 else float("nan")
 
 
-def _worst(a: np.ndarray) -> float:
-    """The worst robot; NaN if any robot has no estimate (a missing estimate is never hidden)."""
+def _worst(a: np.ndarray, alive: np.ndarray | None = None) -> float:
+    """The worst live robot; NaN if any live robot has no estimate (a missing estimate is never
+    hidden, and a crashed robot's NaN never hides a live robot's finite error)."""
+    if alive is not None:
+        a = a[alive]
+    if not a.size:
+        return float("nan")
     return float(np.max(a)) if not np.isnan(a).any() else float("nan")
 
 
@@ -264,18 +287,19 @@ def franchi_metrics(est: Any, ideal: Any | None = None) -> dict:
     tr = franchi_truth(est)
     # The last sample of identification (or of the run, if it ended earlier).
     k_end = max(int(np.searchsorted(est.t, t_track - 1e-9)) - 1, 0)
+    alive = est.robots.alive[k_end]
     last = (est.t >= min(t_track, est.t[-1]) - 1.0 - 1e-9) & (est.t < t_track - 1e-9)
     w_rms = _rms(tr.omega[last])
     v_rms = _rms(np.linalg.norm(tr.v_c[last], axis=1))
     with np.errstate(invalid="ignore", divide="ignore"):
         out: dict[str, Any] = {
-            "m_rel_err": _worst(err["m_rel"][k_end]),
-            "J_rel_err": _worst(err["J_rel"][k_end]),
-            "S_rel_err": _worst(err["S_rel"][k_end]),
-            "z_i_err_m": _worst(err["z_i_m"][k_end]),
-            "z_C_err_m": _worst(err["z_c_m"][k_end]),
-            "omega_rms_rel_err": _ratio(_rms(err["omega"][last]), w_rms),
-            "v_C_rms_rel_err": _ratio(_rms(err["v_c"][last]), v_rms),
+            "m_rel_err": _worst(err["m_rel"][k_end], alive),
+            "J_rel_err": _worst(err["J_rel"][k_end], alive),
+            "S_rel_err": _worst(err["S_rel"][k_end], alive),
+            "z_i_err_m": _worst(err["z_i_m"][k_end], alive),
+            "z_C_err_m": _worst(err["z_c_m"][k_end], alive),
+            "omega_rms_rel_err": _ratio(_rms(err["omega"][last][:, alive]), w_rms),
+            "v_C_rms_rel_err": _ratio(_rms(err["v_c"][last][:, alive]), v_rms),
         }
     v_e, w_e = franchi_tracking_rms(est)
     if ideal is not None:
@@ -283,6 +307,11 @@ def franchi_metrics(est: Any, ideal: Any | None = None) -> dict:
         out.update(track_v_rms_ideal=v_i, track_v_rms_estimated=v_e, track_w_rms_ideal=w_i, track_w_rms_estimated=w_e)
     else:
         out.update(track_v_rms_estimated=v_e, track_w_rms_estimated=w_e)
+    valid_end = est.estimates["valid"][-1, :, 0]
+    alive_end = est.robots.alive[-1]
+    out["robots_alive"] = int(alive_end.sum())
+    # Live robots at the end of the run without every estimate valid.
+    out["robots_invalid"] = int(np.sum(alive_end & (np.nan_to_num(valid_end) != FRANCHI_VALID_ALL)))
     out["bytes_per_robot_step"] = float(np.mean(est.network.bytes_per_robot_step()))
     out["warnings"] = list(est.warnings)
     return out
