@@ -107,8 +107,10 @@ def test_bad_franchi_settings_name_the_field(section, key, value, field):
 
 
 def test_delay_must_cover_the_channel_latency():
+    # Left out, delay_steps is derived from the channel; given too short, it is refused.
     d = franchi.scenario(6, 0.0).to_dict()
     d["channel"] = coop.Channel(latency_rounds=3)
+    d["algorithm"]["estimator"] = {"delay_steps": 2}
     with pytest.raises(coop.ScenarioError) as e:
         coop.run(d)
     assert e.value.field == "algorithm.estimator.delay_steps"
