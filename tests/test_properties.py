@@ -680,7 +680,7 @@ def test_what_validates_runs(m):
     n = coop.Scenario.from_dict(d).validate()
     ex = n["execution"]
     assume(n["duration_s"] / n["dt_s"] <= 100 and n["rounds_per_step"] <= 10 and ex["physics_substeps"] <= 10
-           and ex["threads"] <= 2 and ex["parallel_min_robots"] > 0 or ex["threads"] == 1)
+           and ex["threads"] <= 2)
     if path in RUN_TIME_BUGS:
         return  # held by test_a_valid_franchi_estimator_runs
     note(f"{kind} at {path!r}")
