@@ -241,27 +241,25 @@ fn agents_are_built_from_their_own_config_only() {
 #[test]
 fn drops_and_latency_degrade_but_do_not_break_the_estimates() {
     let t_id = FranchiSpec::default().phases.identification_s();
+    // Nothing tuned: delay_steps and silence_steps are derived from the channel.
     let run_with = |drop_prob: f64, latency: u32| {
         let mut s = common::franchi(6, 0.0, 1);
         s.channel.drop_prob = drop_prob;
         s.channel.latency_rounds = latency;
-        if let AlgorithmSpec::Franchi(f) = &mut s.algorithm {
-            // Wait for the velocity samples a few lost messages late (each message repeats
-            // the last four).
-            f.estimator.delay_steps = latency + 2;
-        }
         let out = run(s, &mut Silent).unwrap();
+        assert!(out.warnings.is_empty(), "{:?}", out.warnings);
         errors_at(&out, sample_at(&out, t_id - 0.01))
     };
     // Latency alone costs nothing: push-sum and the paired samples are exact under delay.
     let e = run_with(0.0, 2);
     assert!(e.m_rel < 1e-3 && e.j_rel < 1e-3 && e.s_rel < 1e-3, "{e:?}");
     assert!(e.z_i_m < 1e-3 && e.z_c_m < 1e-3, "{e:?}");
-    // 10 % drops: the averages (push-sum) lose nothing, but the centroid iteration becomes
-    // asymmetric when one direction of an exchange is lost, so Σ x_i drifts from 0 and every
-    // ẑ_i carries the drift (measured 4.6 cm); m, J, Σ‖z_i‖² and z_C stay within a few per cent.
+    // 10 % drops: the averages (push-sum) lose nothing; the centroid iteration turns
+    // asymmetric when one direction of an exchange is lost, but ẑ_i subtracts the team's mean
+    // of x_i (a push-sum average too), so its drift (4.6 cm before) does not reach the
+    // estimates. Measured: m 6e-5, J 3e-5, z_i < 1 mm, z_C 0.7 mm.
     let e = run_with(0.1, 2);
     println!("10 % drops, latency 2: {e:?}");
-    assert!(e.m_rel < 0.03 && e.j_rel < 0.05 && e.s_rel < 0.03, "{e:?}");
-    assert!(e.z_c_m < 0.01 && e.z_i_m < 0.1, "{e:?}");
+    assert!(e.m_rel < 0.01 && e.j_rel < 0.01 && e.s_rel < 0.01, "{e:?}");
+    assert!(e.z_c_m < 0.005 && e.z_i_m < 0.005, "{e:?}");
 }

@@ -821,7 +821,9 @@ impl Agent for FranchiAgent {
             sigma: totals.sigma.into(),
             tau: totals.tau,
             fault: self.fault,
-            min_id: self.min_id,
+            // Before any change the anchor is robot 0 by convention: nothing to flood (and a
+            // message's size does not depend on the sender's id).
+            min_id: if self.fault.epoch == 0 { 0 } else { self.min_id },
         });
     }
 
