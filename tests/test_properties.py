@@ -736,3 +736,12 @@ def test_save_then_load_is_exact(d):
     assert_exact(plain(q.meta), plain(r.meta), "meta")
     assert q.warnings == r.warnings and q.cancelled == r.cancelled and q.n == r.n
     assert q.network.fields == r.network.fields
+
+
+@pytest.mark.parametrize("x", [None, [], 1, 2.5, True, b"bytes", ["not", "a", "dict"]], ids=repr)
+def test_the_whole_scenario_of_a_wrong_type(x):
+    """The root of the scenario, broken (hypothesis rarely picks it among a hundred fields)."""
+    for call in (lambda: coop.Scenario.from_dict(x).validate(), lambda: coop.run(x), lambda: coop.run([_small()])):
+        with pytest.raises(coop.ScenarioError) as e:
+            call()
+        assert e.value.field == "scenario", str(e.value)
