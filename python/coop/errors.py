@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class CoopError(Exception):
     """Base of every error coop raises."""
@@ -93,7 +95,7 @@ def _whole(field: str, x: object, low: int | None = 0) -> int:
     return v
 
 
-def _numbers(field: str, xs: object, length: int | None = None) -> list[float]:
+def _numbers(field: str, xs: Any, length: int | None = None) -> list[float]:
     """A sequence (a list, a tuple, a numpy array) of numbers as a list of floats; ``length``
     checks its length."""
     import numpy as np
@@ -103,13 +105,13 @@ def _numbers(field: str, xs: object, length: int | None = None) -> list[float]:
     if isinstance(xs, (str, bytes)) or not hasattr(xs, "__iter__"):
         what = f"{length} numbers" if length is not None else "a list of numbers"
         raise ScenarioError(field, f"must be {what}, got {_kind(xs)}")
-    out = [_number(f"{field}[{i}]", x) for i, x in enumerate(xs)]  # type: ignore[attr-defined]
+    out = [_number(f"{field}[{i}]", x) for i, x in enumerate(xs)]
     if length is not None and len(out) != length:
         raise ScenarioError(field, f"must be {length} numbers, got {len(out)}")
     return out
 
 
-def _rows(field: str, rows: object, width: int) -> list[list[float]]:
+def _rows(field: str, rows: Any, width: int) -> list[list[float]]:
     """A sequence of rows of ``width`` numbers (an (k, width) array, a list of pairs) as lists."""
     import numpy as np
 
@@ -117,4 +119,4 @@ def _rows(field: str, rows: object, width: int) -> list[list[float]]:
         rows = rows.tolist()
     if isinstance(rows, (str, bytes)) or not hasattr(rows, "__iter__"):
         raise ScenarioError(field, f"must be a list of {width}-number rows, got {_kind(rows)}")
-    return [_numbers(f"{field}[{i}]", r, width) for i, r in enumerate(rows)]  # type: ignore[attr-defined]
+    return [_numbers(f"{field}[{i}]", r, width) for i, r in enumerate(rows)]

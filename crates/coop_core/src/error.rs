@@ -133,3 +133,28 @@ impl From<std::io::Error> for CoreError {
         CoreError::Io(e.to_string())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_impossible_reservation_is_an_error_not_an_abort() {
+        let e = try_vec::<u64>("agents", usize::MAX / 4, |_| 0).expect_err("cannot fit");
+        assert_eq!(e.what, "agents");
+        assert!(e.bytes > 1 << 60, "{e}");
+        assert_eq!(try_vec("agents", 3, |i| i * 2), Ok(vec![0, 2, 4]));
+    }
+
+    #[test]
+    fn a_router_out_of_memory_is_the_core_out_of_memory() {
+        let a = AllocError {
+            what: "message arenas",
+            bytes: 1,
+        };
+        let e: CoreError = RouteError::OutOfMemory(a.clone()).into();
+        assert!(matches!(e, CoreError::OutOfMemory(b) if b == a));
+        let e: CoreError = RouteError::RoundOrder { now: 1, last: 2 }.into();
+        assert!(matches!(e, CoreError::Route(_)));
+    }
+}

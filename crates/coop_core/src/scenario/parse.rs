@@ -25,6 +25,20 @@ where
 }
 
 pub fn from_json_str(s: &str) -> Result<ScenarioSpec, ScenarioError> {
+    // serde would read a struct from an array too, field by position: refuse anything but an
+    // object up front, or `[1, 2]` gets a message about "[0]".
+    let first = s.trim_start_matches(|c: char| c.is_whitespace() || c == '\u{feff}');
+    if !first.starts_with('{') {
+        let what = match first.chars().next() {
+            None => "nothing".to_string(),
+            Some('[') => "an array".to_string(),
+            Some(c) => format!("text starting with {c:?}"),
+        };
+        return Err(ScenarioError::new(
+            "scenario",
+            format!("a JSON scenario is one object {{…}} of the scenario's keys, got {what}"),
+        ));
+    }
     let mut de = serde_json::Deserializer::from_str(s);
     let spec = from_value(&mut de)?;
     de.end()
@@ -36,4 +50,19 @@ pub fn from_toml_str(s: &str) -> Result<ScenarioSpec, ScenarioError> {
     let de =
         toml::Deserializer::parse(s).map_err(|e| ScenarioError::new("scenario", e.to_string()))?;
     from_value(de)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_json_scenario_must_be_an_object() {
+        for (text, what) in [("[1, 2]", "an array"), ("  ", "nothing"), ("3", "'3'")] {
+            let e = from_json_str(text).expect_err("not an object");
+            assert_eq!(e.field, "scenario");
+            assert!(e.reason.contains(what), "{e}");
+        }
+        assert_eq!(from_json_str("{}").expect_err("incomplete").field, "scenario");
+    }
 }
