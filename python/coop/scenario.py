@@ -216,8 +216,14 @@ class Scenario:
         return _coop.graph_of(self._d)
 
     def __repr__(self) -> str:
-        a = self._d.get("algorithm", {}).get("kind", "?")
-        return f"Scenario(name={self._d.get('name')!r}, n={self.n}, algorithm={a!r}, duration_s={self._d.get('duration_s')})"
+        # Never fails, whatever the dict holds (validation is what names a bad field).
+        alg = self._d.get("algorithm")
+        a = alg.get("kind", "?") if isinstance(alg, Mapping) else "?"
+        try:
+            n: Any = self.n
+        except (TypeError, KeyError, IndexError, ValueError):
+            n = "?"
+        return f"Scenario(name={self._d.get('name')!r}, n={n}, algorithm={a!r}, duration_s={self._d.get('duration_s')!r})"
 
 
 class Grasp:
