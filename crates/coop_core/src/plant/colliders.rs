@@ -105,7 +105,10 @@ mod tests {
         let through = wall([-2.0, 0.0], [2.0, 0.0]);
         let beside = wall([-2.0, 1.5], [2.0, 1.5]);
         assert_eq!(first_overlap(&disc, [0.0; 3], &[beside.clone()]), None);
-        assert_eq!(first_overlap(&disc, [0.0; 3], &[beside.clone(), through]), Some(1));
+        assert_eq!(
+            first_overlap(&disc, [0.0; 3], &[beside.clone(), through]),
+            Some(1)
+        );
         // The same wall reaches a disc moved up to it.
         assert_eq!(first_overlap(&disc, [0.0, 1.0, 0.0], &[beside]), Some(0));
     }
@@ -140,7 +143,10 @@ mod tests {
             half_extents_m: [0.05, 0.05],
             angle_rad: 0.0,
         };
-        assert_eq!(first_overlap(&long, [0.0; 3], std::slice::from_ref(&post)), None);
+        assert_eq!(
+            first_overlap(&long, [0.0; 3], std::slice::from_ref(&post)),
+            None
+        );
         let upright = [0.0, 0.0, std::f64::consts::FRAC_PI_2];
         assert_eq!(first_overlap(&long, upright, &[post]), Some(0));
     }
