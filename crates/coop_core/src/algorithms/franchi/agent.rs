@@ -135,6 +135,12 @@ pub struct FranchiAgent {
     min_id: RobotId,
     /// When this robot lost its last neighbour: it then stops.
     isolated_at: Option<u64>,
+    /// Why n̂ and Σ‖ẑ_i‖² were not frozen, if they were found implausible.
+    geometry_refused: Option<String>,
+    /// ⟨‖ẑ‖²⟩ and 1/n as they stood at the previous and the last whole second: (step, ⟨‖ẑ‖²⟩,
+    /// 1/n) of the older one, compared at the freeze.
+    geometry_snap: Option<(u64, f64, f64)>,
+    geometry_last: Option<(u64, f64, f64)>,
     /// The common step at which the survivors restart the centroid iteration after the last
     /// membership change.
     centroid_restart_k: Option<u64>,
@@ -212,6 +218,9 @@ impl FranchiAgent {
             settled_k: 0,
             min_id: ctx.id,
             isolated_at: None,
+            geometry_refused: None,
+            geometry_snap: None,
+            geometry_last: None,
             centroid_restart_k: None,
             body_turn: Rotation2::identity(),
             drift_in_world: Vector2::zeros(),
@@ -281,6 +290,9 @@ impl FranchiAgent {
         self.n_hat = None;
         self.s_hat = None;
         self.omega_ref = None;
+        self.geometry_refused = None;
+        self.geometry_snap = None;
+        self.geometry_last = None;
         if key.repeat_phase() <= Phase::Inertia {
             self.j_lls = ScalarLls::new();
             self.j_inv = None;
@@ -524,13 +536,46 @@ impl FranchiAgent {
         if self.s_hat.is_some() || self.omega.is_none() {
             return;
         }
+        if self.geometry_refused.is_some() {
+            return;
+        }
         let mean = self.mean();
         let c = mean[7];
         if c > 0.0 && pairs(edges).any(|p| p.z_ij().is_some()) {
             let n = 1.0 / c;
+            let s_hat = n * mean[3];
+            if let Some(why) = self.implausible_geometry(n, s_hat, &mean) {
+                // Frozen once, used by every later phase: a wrong n̂ or Σ‖ẑ_i‖² would scale
+                // every force (a Σ̂ far too small spins the load up without bound). The robot
+                // says so and excites nothing.
+                self.geometry_refused = Some(why);
+                return;
+            }
             self.n_hat = Some(n);
-            self.s_hat = Some(n * mean[3]);
+            self.s_hat = Some(s_hat);
             self.omega_ref = self.omega;
+        }
+    }
+
+    /// Why n̂ and Σ̂ = n̂ ⟨‖ẑ‖²⟩ cannot be the team's, if they cannot: n is a whole number of
+    /// robots, at least this one and its live neighbours; the sum holds this robot's own
+    /// ‖ẑ_i‖²; and both team averages have settled over the last one to two seconds (they
+    /// still move when the kinematics have not converged).
+    fn implausible_geometry(&self, n: f64, s_hat: f64, mean: &SVector<f64, DYN>) -> Option<String> {
+        let own = self.z_i().norm_squared();
+        let moved = |now: f64, then: f64| (now - then).abs() / now.abs().max(1e-12);
+        if (n - n.round()).abs() > 0.05 || n.round() < f64::from(self.degree + 1) {
+            return Some(format!("n̂ = {n:.3} is not a whole team of at least {} robots", self.degree + 1));
+        }
+        if s_hat < 0.95 * own {
+            return Some(format!("Σ‖ẑ_i‖² = {s_hat:.4} m² is below this robot's own ‖ẑ_i‖² = {own:.4} m²"));
+        }
+        match self.geometry_snap {
+            Some((_, m3, m7)) if moved(mean[3], m3) > 0.05 || moved(mean[7], m7) > 0.01 => Some(format!(
+                "the team averages were still moving (⟨‖ẑ‖²⟩ {m3:.4} → {:.4}, 1/n {m7:.4} → {:.4} in the last 1–2 s)",
+                mean[3], mean[7]
+            )),
+            _ => None,
         }
     }
 
@@ -831,6 +876,11 @@ impl Agent for FranchiAgent {
         if self.k >= 1 {
             let m = self.mean();
             self.force_avg.put(self.k - 1, [m[4], m[5], m[6]]);
+            let second = (1.0 / self.sh.dt_s).round().max(1.0) as u64;
+            if self.k % second == 0 {
+                self.geometry_snap = self.geometry_last;
+                self.geometry_last = Some((self.k, m[3], m[7]));
+            }
         }
         if self.isolated_at.is_some() {
             // Alone, a robot knows nothing of the team: it stops.
@@ -919,12 +969,18 @@ impl Agent for FranchiAgent {
                  spin (initial.twist) or raise excitation.spin_gain_n_s_m",
                 self.sh.spec.estimator.min_rel_speed_m_s
             ));
-        } else if reached >= Phase::Inertia && self.s_hat.is_none() {
+        } else if reached >= Phase::Inertia && self.s_hat.is_none() && self.geometry_refused.is_none() {
             out.push(
                 "the kinematic part did not converge during the spin phase (some d_ij never \
                  became valid): n and Σ‖z_i‖² are unknown; lengthen phases.spin_s"
                     .to_string(),
             );
+        }
+        if let Some(why) = &self.geometry_refused {
+            out.push(format!(
+                "n and Σ‖z_i‖² were not trusted at the end of the spin phase ({why}): the kinematics had not \
+                 converged, so the robot excited nothing and estimated nothing after them"
+            ));
         }
         if reached >= Phase::Observe && self.s_hat.is_some() && self.j_inv.is_none() {
             out.push("J was never identified: lengthen phases.inertia_s or raise excitation.inertia_torque_n_m".into());
