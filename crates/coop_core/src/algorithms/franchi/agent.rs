@@ -137,6 +137,11 @@ pub struct FranchiAgent {
     isolated_at: Option<u64>,
     /// Why n̂ and Σ‖ẑ_i‖² were not frozen, if they were found implausible.
     geometry_refused: Option<String>,
+    /// Whether some robot of the team (this one, or one heard of) could not freeze them under
+    /// the current membership: identification is then abandoned by all (see `FranchiMsg`).
+    unfit: bool,
+    /// When this robot first learnt it (step).
+    unfit_at: Option<u64>,
     /// ⟨‖ẑ‖²⟩ and 1/n as they stood at the previous and the last whole second: (step, ⟨‖ẑ‖²⟩,
     /// 1/n) of the older one, compared at the freeze.
     geometry_snap: Option<(u64, f64, f64)>,
@@ -219,6 +224,8 @@ impl FranchiAgent {
             min_id: ctx.id,
             isolated_at: None,
             geometry_refused: None,
+            unfit: false,
+            unfit_at: None,
             geometry_snap: None,
             geometry_last: None,
             centroid_restart_k: None,
@@ -291,6 +298,8 @@ impl FranchiAgent {
         self.s_hat = None;
         self.omega_ref = None;
         self.geometry_refused = None;
+        self.unfit = false;
+        self.unfit_at = None;
         self.geometry_snap = None;
         self.geometry_last = None;
         if key.repeat_phase() <= Phase::Inertia {
@@ -541,7 +550,13 @@ impl FranchiAgent {
         }
         let mean = self.mean();
         let c = mean[7];
-        if c > 0.0 && pairs(edges).any(|p| p.z_ij().is_some()) {
+        if c <= 0.0 || !pairs(edges).any(|p| p.z_ij().is_some()) {
+            // The spin is over and this robot has nothing to freeze: it will excite nothing,
+            // and the team must know.
+            self.mark_unfit();
+            return;
+        }
+        {
             let n = 1.0 / c;
             let s_hat = n * mean[3];
             if let Some(why) = self.implausible_geometry(n, s_hat, &mean) {
@@ -549,12 +564,18 @@ impl FranchiAgent {
                 // every force (a Σ̂ far too small spins the load up without bound). The robot
                 // says so and excites nothing.
                 self.geometry_refused = Some(why);
+                self.mark_unfit();
                 return;
             }
             self.n_hat = Some(n);
             self.s_hat = Some(s_hat);
             self.omega_ref = self.omega;
         }
+    }
+
+    fn mark_unfit(&mut self) {
+        self.unfit = true;
+        self.unfit_at.get_or_insert(self.k);
     }
 
     /// Why n̂ and Σ̂ = n̂ ⟨‖ẑ‖²⟩ cannot be the team's, if they cannot: n is a whole number of
@@ -659,7 +680,7 @@ impl FranchiAgent {
         let nan2 = Vector2::repeat(f64::NAN);
         // Nothing is trusted while the team re-converges after a membership change, nor by a
         // robot left alone.
-        let settled = self.k >= self.settled_k && self.isolated_at.is_none();
+        let settled = self.k >= self.settled_k && self.isolated_at.is_none() && !self.unfit;
         let kin = settled
             && w.is_some()
             && pairs(edges).any(|p| p.z_ij().is_some())
@@ -823,6 +844,10 @@ impl Agent for FranchiAgent {
             let same_team = m.fault == self.fault;
             if same_team {
                 self.min_id = self.min_id.min(m.min_id);
+                if m.unfit && !self.unfit {
+                    self.unfit = true;
+                    self.unfit_at.get_or_insert(k);
+                }
                 dynamic.receive(
                 &mut edge.link,
                     &PushSumTotals {
@@ -869,6 +894,7 @@ impl Agent for FranchiAgent {
             // Before any change the anchor is robot 0 by convention: nothing to flood (and a
             // message's size does not depend on the sender's id).
             min_id: if self.fault.epoch == 0 { 0 } else { self.min_id },
+            unfit: self.unfit,
         });
     }
 
@@ -882,8 +908,9 @@ impl Agent for FranchiAgent {
                 self.geometry_last = Some((self.k, m[3], m[7]));
             }
         }
-        if self.isolated_at.is_some() {
-            // Alone, a robot knows nothing of the team: it stops.
+        if self.isolated_at.is_some() || self.unfit {
+            // Alone, a robot knows nothing of the team; in a team where some robot could not
+            // freeze n̂ and Σ‖ẑ_i‖², every fit would miss that robot's forces: it stops.
             return Command::Idle;
         }
         if let Some(s) = self.k.checked_sub(self.sh.delay) {
@@ -975,6 +1002,14 @@ impl Agent for FranchiAgent {
                  became valid): n and Σ‖z_i‖² are unknown; lengthen phases.spin_s"
                     .to_string(),
             );
+        }
+        if let (Some(at), None) = (self.unfit_at, &self.geometry_refused) {
+            out.push(format!(
+                "identification was abandoned at t = {:.2} s: a robot of the team could not freeze n and \
+                 Σ‖z_i‖² (its kinematics had not converged), so every fit would miss its forces; the robot \
+                 stopped and reports no valid estimate",
+                at as f64 * dt
+            ));
         }
         if let Some(why) = &self.geometry_refused {
             out.push(format!(

@@ -29,6 +29,10 @@ pub struct FranchiMsg {
     /// smallest robot id it has heard of since: the count's anchor (see `membership`).
     pub fault: FaultKey,
     pub min_id: u32,
+    /// Some robot of the team could not freeze n̂ and Σ‖ẑ_i‖² under this membership (it
+    /// excites nothing), so what the others fit would miss its forces: flooded, and every
+    /// robot then stops identifying.
+    pub unfit: bool,
 }
 
 /// The full step a low byte refers to, for a receiver at step `now` (messages are never more
@@ -54,11 +58,12 @@ mod tests {
             tau: 0.5,
             fault: FaultKey::default(),
             min_id: 3,
+            unfit: false,
         };
-        // Varints: degree, the key's three fields and min_id take one byte each here.
+        // Varints: degree, the key's three fields and min_id take one byte each here; a bool one.
         assert_eq!(
             crate::net::encoded_len(&m),
-            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8 + 3 + 1
+            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8 + 3 + 1 + 1
         );
         for now in [0u64, 5, 255, 256, 1000, 70_000] {
             for back in 0..5u64.min(now + 1) {

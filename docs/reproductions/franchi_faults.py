@@ -1,0 +1,123 @@
+"""The franchi fault sweep of docs/reproductions/franchi.md ("Faults"): the paper's n = 6 team,
+noise-free, the defaults (nothing tuned for the channel), 30 s more than the reproduction so
+that a repeated identification has time to finish.
+
+    python docs/reproductions/franchi_faults.py [--seeds 5] [--out docs/reproductions]
+
+Writes franchi-faults.json (one row per run) and figures/franchi-faults.png. Each row: the
+channel, the seed, the worst live robot's relative m and J error and z_C error at the end of
+the run (NaN when no live robot holds a valid estimate), how many live robots end with every
+estimate valid, whether any robot reported a valid estimate that is off by more than 5 %, and
+the load's peak speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import time
+
+import numpy as np
+
+import coop
+import coop.paper.franchi as pf
+from coop import analysis
+
+PHASE_TIMES = {"spin": 10.0, "inertia": 25.0, "observe": 40.0, "mass": 52.0, "track": 62.0}
+
+
+def one(channel: dict, seed: int) -> dict:
+    d = pf.scenario(6).to_dict()
+    d["channel"] = channel
+    d["seed"] = seed
+    d["duration_s"] += 30.0
+    res = coop.run(d)
+    tr = analysis.franchi_truth(res)
+    e = res.estimates
+    alive = res.robots.alive[-1]
+    valid = np.nan_to_num(e["valid"][-1, :, 0]) == analysis.FRANCHI_VALID_ALL
+    m_err = np.abs(e["m"][-1, :, 0] / tr.m_kg - 1.0)
+    j_err = np.abs(e["J"][-1, :, 0] / tr.J_kg_m2 - 1.0)
+    zc = np.linalg.norm(e["z_c"][-1] - tr.z_c[-1], axis=1)
+    ok = alive & valid
+
+    def worst(a: np.ndarray) -> float:
+        return float(np.max(a[ok])) if ok.any() else float("nan")
+
+    wrong = bool(np.any(ok & ((m_err > 0.05) | (j_err > 0.05))))
+    return {
+        "channel": channel, "seed": seed, "alive": int(alive.sum()), "valid": int(ok.sum()),
+        "m_rel_err": worst(m_err), "J_rel_err": worst(j_err), "z_C_err_m": worst(zc),
+        "wrong_but_valid": wrong,
+        "peak_speed_m_s": float(np.abs(res.payload.twist[:, :2]).max()),
+        "warnings": len(res.warnings),
+    }
+
+
+def sweep(seeds: int) -> list[dict]:
+    rows = []
+    for drop in (0.0, 0.1, 0.2, 0.3):
+        for lat in (1, 2, 5):
+            for s in range(1, seeds + 1):
+                rows.append(one({"drop_prob": drop, "latency_rounds": lat}, s) | {"case": "lossy"})
+    for phase, t in PHASE_TIMES.items():
+        for crashed in ([2], [0, 3]):
+            crashes = [{"robot": r, "t_s": t + 1.3 * i} for i, r in enumerate(crashed)]
+            for s in range(1, seeds + 1):
+                row = one({"crashes": crashes, "drop_prob": 0.1, "latency_rounds": 2}, s)
+                rows.append(row | {"case": "crash", "phase": phase, "crashed": len(crashed)})
+    return rows
+
+
+def figure(rows: list[dict], path: pathlib.Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    for lat, mk in zip((1, 2, 5), "os^"):
+        for key, c in (("m_rel_err", "C0"), ("J_rel_err", "C1")):
+            xs, ys = [], []
+            for drop in (0.0, 0.1, 0.2, 0.3):
+                v = [r[key] for r in rows if r["case"] == "lossy" and r["channel"]["drop_prob"] == drop
+                     and r["channel"]["latency_rounds"] == lat]
+                xs.append(drop)
+                ys.append(np.nanmax(v) if np.isfinite(v).any() else np.nan)
+            ax[0].semilogy(xs, ys, marker=mk, color=c, label=f"{key.split('_')[0]}, latency {lat}")
+    ax[0].set_xlabel("drop probability")
+    ax[0].set_ylabel("worst relative error over seeds")
+    ax[0].set_title("lossy links (defaults)")
+    ax[0].legend(fontsize=7)
+    names = list(PHASE_TIMES)
+    for crashed, mk in ((1, "o"), (2, "s")):
+        for key, c in (("m_rel_err", "C0"), ("J_rel_err", "C1")):
+            ys = [np.nanmax([r[key] for r in rows if r["case"] == "crash" and r["phase"] == p
+                             and r["crashed"] == crashed]) for p in names]
+            ax[1].semilogy(range(len(names)), ys, marker=mk, color=c,
+                           label=f"{key.split('_')[0]}, {crashed} of 6 crashed")
+    ax[1].set_xticks(range(len(names)), [f"{p}\n{PHASE_TIMES[p]:g} s" for p in names])
+    ax[1].set_title("crashes (10 % drops, latency 2)")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--out", default=str(pathlib.Path(__file__).parent))
+    a = ap.parse_args()
+    t0 = time.perf_counter()
+    rows = sweep(a.seeds)
+    out = pathlib.Path(a.out)
+    (out / "franchi-faults.json").write_text(json.dumps(rows, indent=1) + "\n")
+    figure(rows, out / "figures" / "franchi-faults.png")
+    print(f"{len(rows)} runs in {time.perf_counter() - t0:.0f} s; wrong-but-valid: "
+          f"{sum(r['wrong_but_valid'] for r in rows)}")
+
+
+if __name__ == "__main__":
+    main()
