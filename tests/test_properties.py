@@ -622,10 +622,12 @@ def test_a_unit_variant_refuses_unknown_keys(table, value):
     assert e is not None and e.field.startswith(table), e
 
 
-@pytest.mark.xfail(strict=True, reason="validation does not check these fields for NaN/inf (franchi "
-                   "estimator.pair_k_f and excitation.spin_hold_n_m_s, el_observer object_mass_kg and "
-                   "object_inertia_kg_m2, a manipulator's arm.grasp_angle_rad); reported")
-@pytest.mark.parametrize("where", ["pair_k_f", "spin_hold_n_m_s", "object_mass_kg", "object_inertia_kg_m2", "grasp_angle_rad"])
+@pytest.mark.parametrize("where", [
+    "pair_k_f", "spin_hold_n_m_s",
+    *[pytest.param(w, marks=pytest.mark.xfail(strict=True, reason="validation does not check these fields for "
+                                             "NaN/inf (el_observer object_mass_kg and object_inertia_kg_m2, a "
+                                             "manipulator's arm.grasp_angle_rad); reported"))
+      for w in ("object_mass_kg", "object_inertia_kg_m2", "grasp_angle_rad")]])
 def test_non_finite_is_refused_everywhere(where, root):
     if where in ("pair_k_f", "spin_hold_n_m_s"):
         d = _franchi()
@@ -639,8 +641,6 @@ def test_non_finite_is_refused_everywhere(where, root):
     assert outcome(d) is not None
 
 
-@pytest.mark.xfail(strict=True, reason="franchi: dt_s = inf is reported as algorithm.estimator.lls_k_f (k_f·dt "
-                   "checked before dt_s); reported")
 def test_an_infinite_dt_is_named_dt():
     d = _franchi()
     d["dt_s"] = math.inf
@@ -656,20 +656,21 @@ def test_far_pose_does_not_overlap_an_obstacle():
     assert outcome(d) is None
 
 
-@pytest.mark.xfail(strict=True, reason="franchi: a validated estimator.pair_k_f ≤ 0 (unchecked) or a tiny lls_k_f "
-                   "panics in the core ('validated k_f dt') and surfaces as InternalError; reported")
 @pytest.mark.parametrize("estimator", [{"pair_k_f": 0.0}, {"pair_k_f": -1.0}, {"pair_k_f": 1e308}, {"lls_k_f": 5e-324}])
-def test_a_valid_franchi_estimator_runs(estimator):
-    d = _franchi(**estimator)
-    assert outcome(d) is None
-    coop.run(d)
+def test_a_degenerate_franchi_filter_gain_is_refused(estimator):
+    # These validated once and then panicked in the core ("validated k_f dt"): k_f·dt must be
+    # in (0, 1] for the sampled filter, and is now checked for both fits.
+    (key,) = estimator
+    with pytest.raises(coop.ScenarioError) as e:
+        outcome(_franchi(**estimator))
+    assert e.value.field == f"algorithm.estimator.{key}", e.value
 
 
 # --------------------------------------------------------------------------------------------
 # (b′) What validates, runs: mutated scenarios that are still valid (small ones) never end in
 # InternalError or any exception.
 
-RUN_TIME_BUGS = {"algorithm.estimator.pair_k_f", "algorithm.estimator.lls_k_f"}
+RUN_TIME_BUGS: set[str] = set()
 
 
 @budget(40)
@@ -682,7 +683,7 @@ def test_what_validates_runs(m):
     assume(n["duration_s"] / n["dt_s"] <= 100 and n["rounds_per_step"] <= 10 and ex["physics_substeps"] <= 10
            and ex["threads"] <= 2)
     if path in RUN_TIME_BUGS:
-        return  # held by test_a_valid_franchi_estimator_runs
+        return  # a known run-time bug, held by its own test
     note(f"{kind} at {path!r}")
     try:
         coop.run(d)

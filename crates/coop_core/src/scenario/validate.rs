@@ -454,17 +454,20 @@ fn validate_franchi(f: &FranchiSpec, s: &ScenarioSpec) -> R {
         x.inertia_period_s,
     )?;
     finite(&format!("{a}.excitation.force_n"), x.force_n)?;
+    non_negative(&format!("{a}.excitation.spin_hold_n_m_s"), x.spin_hold_n_m_s)?;
     positive(&format!("{a}.excitation.force_period_s"), x.force_period_s)?;
     let e = &f.estimator;
-    positive(&format!("{a}.estimator.lls_k_f"), e.lls_k_f)?;
-    if e.lls_k_f * s.dt_s > 1.0 {
-        return err(
-            format!("{a}.estimator.lls_k_f"),
-            format!(
-                "k_f·dt must be ≤ 1 for the sampled filter, got {}",
-                e.lls_k_f * s.dt_s
-            ),
-        );
+    // The filters' gains are k_f·dt per sample: a dt that is not a time is named as such.
+    positive("dt_s", s.dt_s)?;
+    for (name, k_f) in [("lls_k_f", e.lls_k_f), ("pair_k_f", e.pair_k_f)] {
+        positive(&format!("{a}.estimator.{name}"), k_f)?;
+        let alpha = k_f * s.dt_s;
+        if !(alpha > 0.0 && alpha <= 1.0) {
+            return err(
+                format!("{a}.estimator.{name}"),
+                format!("k_f·dt must be in (0, 1] for the sampled filter, got {alpha:e}"),
+            );
+        }
     }
     non_negative(
         &format!("{a}.estimator.min_rel_speed_m_s"),
