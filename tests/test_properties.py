@@ -260,10 +260,9 @@ def assert_exact(a, b, what: str, ulps: int = 0):
 # --------------------------------------------------------------------------------------------
 # (a) TOML and JSON round trips.
 
-#: How far (in ulps) a float may move through ``Scenario.from_file("….json")``: the core reads
-#: JSON with serde_json's default float parser, which is not correctly rounded (the workspace
-#: does not enable serde_json's ``float_roundtrip`` feature). 0 once that is fixed.
-JSON_FILE_ULPS = 1
+#: How far (in ulps) a float may move through ``Scenario.from_file("….json")``: none, now that
+#: the workspace enables serde_json's correctly rounded ``float_roundtrip`` parser.
+JSON_FILE_ULPS = 0
 
 
 def round_trips(d: dict, tmp: pathlib.Path, formats=("toml", "json")):
@@ -276,8 +275,7 @@ def round_trips(d: dict, tmp: pathlib.Path, formats=("toml", "json")):
         p.write_text(text, encoding="utf-8")
         back = coop.Scenario.from_file(p)
         note(f"{fmt}:\n{text}")
-        # The native JSON reader may land one ulp off (reported; test_json_file_floats_exact
-        # below holds that class): exact for TOML, exact but for that for JSON.
+        # Exact for both (test_json_file_floats_exact below holds the case that once was not).
         ulps = JSON_FILE_ULPS if fmt == "json" else 0
         assert_exact(back.to_dict(), norm, f"{fmt} file read back", ulps)
         assert_exact(back.validate(), norm, f"{fmt} file read back and validated", ulps)
@@ -299,10 +297,8 @@ def test_json_round_trip_is_exact(d):
         round_trips(d, pathlib.Path(tmp), formats=("json",))
 
 
-@pytest.mark.xfail(strict=True, reason="coop_core reads JSON floats with serde_json's default parser, which is not "
-                   "correctly rounded: 0.40620192023179796 reads back as 0.4062019202317979 (workspace Cargo.toml "
-                   "lacks serde_json's float_roundtrip feature); reported")
 def test_json_file_floats_exact(tmp_path):
+    # serde_json parses floats correctly rounded only with its float_roundtrip feature (on).
     x = 0.40620192023179796
     sc = coop.Scenario(payload=coop.Payload.disc(x, mass_kg=1.0), robots=coop.robots.at_points([(x, 0.0), (0.0, x)]),
                        algorithm=coop.algorithms.Consensus(), duration_s=0.1, dt_s=0.1)
