@@ -425,20 +425,15 @@ def outcome(d: dict):
 # general properties skip exactly these; each has a strict xfail test below that holds it.
 UNIT_VARIANTS = {"graph": ("ring", "line", "complete"), "grasp": ("rigid", "released")}
 # Fields that validation does not check for NaN and ±inf (docs/scenario.md: refused everywhere).
-UNCHECKED_FLOATS = ("algorithm.estimator.pair_k_f", "algorithm.excitation.spin_hold_n_m_s",
-                    "algorithm.object_mass_kg", "algorithm.object_inertia_kg_m2")
+UNCHECKED_FLOATS = ("algorithm.object_mass_kg", "algorithm.object_inertia_kg_m2")
 
 
 def known_bug(kind: str, path: str, original, d: dict, e) -> str | None:
     """Why this mutation's outcome is a reported bug, or None."""
-    if isinstance(original, bool) and kind in MUST_FAIL and e is None:
-        return "bool by truthiness"  # execution.physics = "no" is True
     if kind == "unknown_key" and e is None and path in UNIT_VARIANTS:
         return "unit variant ignores unknown keys"
     if kind in ("nan", "inf", "-inf") and e is None and (path in UNCHECKED_FLOATS or path.endswith(".arm.grasp_angle_rad")):
         return "non-finite accepted"
-    if kind == "inf" and path == "dt_s" and e is not None and e.field == "algorithm.estimator.lls_k_f":
-        return "dt_s = inf named as lls_k_f"
     if re.search(r"\.arm\.base_m\[\d\]$", path) and e is not None and e.field.endswith(".arm.base_pos_in_world_m"):
         return "arm.base_m named by an internal name"
     return None
@@ -598,10 +593,10 @@ def _franchi(**estimator) -> dict:
     return _small(algorithm=coop.algorithms.Franchi(estimator={"delay_steps": 1, **estimator}, phases={"spin_s": 0.1}))
 
 
-@pytest.mark.xfail(strict=True, reason="bool fields read from a Python dict by truthiness: execution.physics = 'no' "
-                   "(or NaN, or [False]) is accepted as True; reported")
 @pytest.mark.parametrize("field", ["physics", "wire_roundtrip"])
 def test_a_bool_field_refuses_a_string(field):
+    # Booleans from a Python dict were read by truthiness ("no" was True); now only True/False
+    # (or a numpy boolean) are.
     d = _small()
     d["execution"][field] = "no"
     e = outcome(d)

@@ -157,8 +157,26 @@ impl<'de, 'py> de::Deserializer<'de> for Depy<'py> {
         (&mut Depythonizer::from_object(&self.0)).deserialize_enum(name, variants, visitor)
     }
 
+    /// Only `True`/`False` (or a numpy boolean) is a boolean: Python's truthiness would read
+    /// `"no"`, `NaN` or `[False]` as true.
+    fn deserialize_bool<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        if self.0.is_instance_of::<PyBool>() {
+            return visitor.visit_bool(self.0.extract::<bool>()?);
+        }
+        if self.0.hasattr("dtype")? {
+            if let Ok(item) = self.0.call_method0("item") {
+                if item.is_instance_of::<PyBool>() {
+                    return visitor.visit_bool(item.extract::<bool>()?);
+                }
+            }
+        }
+        Err(de::Error::invalid_type(
+            de::Unexpected::Other("a value that is not a boolean"),
+            &"true or false",
+        ))
+    }
+
     forward!(
-        deserialize_bool,
         deserialize_i8,
         deserialize_i16,
         deserialize_i32,
