@@ -97,14 +97,35 @@ impl<T: Copy> StepRing<T> {
             .then(|| self.vals[(step % SLOTS as u64) as usize])
     }
 
-    /// Writes step `step`: the last one again, or the next.
+    /// Writes step `step`: the last one again, or a later one. After a gap (steps the robot
+    /// skipped, e.g. while it stood still after a membership change) the ring starts afresh:
+    /// the steps before the gap are no longer contiguous with the new ones.
     pub(super) fn put(&mut self, step: u64, v: T) {
-        if self.first > self.last {
+        if self.first > self.last || step > self.last + 1 {
             self.first = step;
         } else {
             debug_assert!(step == self.last || step == self.last + 1, "steps in order");
         }
         self.last = step;
         self.vals[(step % SLOTS as u64) as usize] = v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ring_after_a_gap_forgets_the_steps_before_it() {
+        let mut r = StepRing::new(0.0);
+        for k in 10..14u64 {
+            r.put(k, k as f64);
+        }
+        assert_eq!(r.get(12), Some(12.0));
+        // Steps 14..20 were skipped: what was kept before them is not handed out as if recent.
+        r.put(20, 20.0);
+        assert_eq!(r.get(20), Some(20.0));
+        assert_eq!(r.get(13), None);
+        assert_eq!(r.get(12), None);
     }
 }
