@@ -71,9 +71,31 @@ def test_empty_sweep():
 def test_ctrl_c_stops_a_batch_promptly(small):
     long = small.replace(duration_s=1e5, record=coop.Record(every=10**9, channels=[]),
                          execution={"physics": False})
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    # Ctrl-C every 0.3 s until the sweep stops: a single SIGINT can land while the interpreter
+    # runs a finalizer (the garbage of earlier tests), where its KeyboardInterrupt is printed
+    # and dropped; a user presses again. Presses after the sweep stopped are ignored.
+    stop = threading.Event()
+
+    def on_sigint(signum, frame):
+        if not stop.is_set():
+            raise KeyboardInterrupt
+
+    def press():
+        while not stop.wait(0.3):
+            os.kill(os.getpid(), signal.SIGINT)
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    presser = threading.Thread(target=press, daemon=True)
     t0 = time.perf_counter()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
+    presser.start()
+    interrupted = False
+    try:
         coop.sweep([long] * 4, threads=2)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        stop.set()
+        presser.join()
+        signal.signal(signal.SIGINT, previous)
+    assert interrupted, "the sweep ran to its end"
     assert time.perf_counter() - t0 < 5.0
