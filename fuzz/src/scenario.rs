@@ -78,7 +78,10 @@ pub fn check_spec(what: &str, spec: ScenarioSpec, st: &mut Stats) {
     match (validated, built) {
         (Err(v), Err(CoreError::Scenario(b))) => {
             check_error(what, &v);
-            assert_eq!(v, b, "{what}: Plan::build refused differently from validate");
+            assert_eq!(
+                v, b,
+                "{what}: Plan::build refused differently from validate"
+            );
             st.invalid += 1;
         }
         (Err(v), Ok(_)) => panic!("{what}: Plan::build accepted what validate refused: {v}"),
@@ -110,14 +113,20 @@ pub fn round_trip(what: &str, spec: &ScenarioSpec) {
     let back = scenario::from_toml_str(&t).unwrap_or_else(|e| {
         panic!("{what}: the TOML of a valid scenario does not parse back: {e}\n{t}")
     });
-    assert_eq!(&back, spec, "{what}: TOML round trip changed the scenario\n{t}");
+    assert_eq!(
+        &back, spec,
+        "{what}: TOML round trip changed the scenario\n{t}"
+    );
     let j = serde_json::to_string(spec)
         .unwrap_or_else(|e| panic!("{what}: a valid scenario does not write as JSON: {e}"));
     let back = scenario::from_json_str(&j).unwrap_or_else(|e| {
         panic!("{what}: the JSON of a valid scenario does not parse back: {e}\n{j}")
     });
     if JSON_FLOATS_EXACT {
-        assert_eq!(&back, spec, "{what}: JSON round trip changed the scenario\n{j}");
+        assert_eq!(
+            &back, spec,
+            "{what}: JSON round trip changed the scenario\n{j}"
+        );
     } else {
         let (a, b) = (to_value(spec), to_value(&back));
         if let Some(at) = differ(&a, &b, String::new()) {
@@ -150,7 +159,9 @@ fn differ(a: &serde_json::Value, b: &serde_json::Value, at: String) -> Option<St
                 return None;
             }
             match (x.as_f64(), y.as_f64()) {
-                (Some(x), Some(y)) if x.is_finite() && y.is_finite() && x.signum() == y.signum() => {
+                (Some(x), Some(y))
+                    if x.is_finite() && y.is_finite() && x.signum() == y.signum() =>
+                {
                     (x.to_bits().abs_diff(y.to_bits()) > 1).then_some(at)
                 }
                 _ => Some(at),
@@ -160,7 +171,10 @@ fn differ(a: &serde_json::Value, b: &serde_json::Value, at: String) -> Option<St
             if x.len() != y.len() {
                 return Some(at);
             }
-            x.iter().zip(y).enumerate().find_map(|(i, (x, y))| differ(x, y, format!("{at}[{i}]")))
+            x.iter()
+                .zip(y)
+                .enumerate()
+                .find_map(|(i, (x, y))| differ(x, y, format!("{at}[{i}]")))
         }
         (V::Object(x), V::Object(y)) => {
             if x.len() != y.len() {
@@ -218,7 +232,14 @@ pub fn non_finite(spec: &ScenarioSpec) -> Option<String> {
                 .enumerate()
                 .find_map(|(i, v)| walk(v, &format!("{at}[{i}]"))),
             toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
-                walk(v, &if at.is_empty() { k.clone() } else { format!("{at}.{k}") })
+                walk(
+                    v,
+                    &if at.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{at}.{k}")
+                    },
+                )
             }),
             _ => None,
         }

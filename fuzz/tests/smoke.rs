@@ -224,7 +224,10 @@ fn example_scenarios() -> Vec<String> {
         .filter(|e| e.path().extension().is_some_and(|x| x == "toml"))
         .map(|e| {
             let p = e.path();
-            (p.display().to_string(), std::fs::read_to_string(&p).expect("readable"))
+            (
+                p.display().to_string(),
+                std::fs::read_to_string(&p).expect("readable"),
+            )
         })
         .collect();
     out.sort();
@@ -238,7 +241,8 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
     let mut i = 0;
     while i < b.len() {
         let starts = (b[i].is_ascii_digit() || b[i] == b'-')
-            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'));
+            && (i == 0
+                || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'));
         if starts {
             let j = (i + 1..b.len())
                 .find(|&j| !(b[j].is_ascii_digit() || b".eE+-_".contains(&b[j])))
@@ -254,8 +258,24 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
 
 /// Values that are wrong somewhere: non-finite, negative, zero, huge, tiny, wrong types.
 const ODD_VALUES: [&str; 18] = [
-    "nan", "inf", "-inf", "-1", "0", "-0.0", "1e308", "1e-320", "18446744073709551616",
-    "4294967296", "4294967295", "100000", "\"x\"", "[]", "{}", "true", "0.5", "2",
+    "nan",
+    "inf",
+    "-inf",
+    "-1",
+    "0",
+    "-0.0",
+    "1e308",
+    "1e-320",
+    "18446744073709551616",
+    "4294967296",
+    "4294967295",
+    "100000",
+    "\"x\"",
+    "[]",
+    "{}",
+    "true",
+    "0.5",
+    "2",
 ];
 
 /// `text` with one structured change chosen by `seed`: a number replaced by an odd value, a
@@ -323,13 +343,19 @@ fn scenario_smoke() {
     let mut texts = Vec::new();
     for t in &examples {
         let st = coop_fuzz::scenario::run(t.as_bytes());
-        assert_eq!(st.plans, 1, "an example scenario does not build: {st:?}\n{t}");
+        assert_eq!(
+            st.plans, 1,
+            "an example scenario does not build: {st:?}\n{t}"
+        );
         total.add(st);
         // The same scenario as JSON.
         let spec = coop_core::scenario::from_toml_str(t).unwrap();
         let j = serde_json::to_string_pretty(&spec).unwrap();
         let st = coop_fuzz::scenario::run(j.as_bytes());
-        assert_eq!(st.plans, 1, "an example scenario as JSON does not build: {st:?}");
+        assert_eq!(
+            st.plans, 1,
+            "an example scenario as JSON does not build: {st:?}"
+        );
         total.add(st);
         texts.push(t.clone());
         texts.push(j);
@@ -349,8 +375,16 @@ fn scenario_smoke() {
     for (n, graph, extra) in [
         (3000, "kind = \"complete\"", ""),
         (20_000, "kind = \"k_nearest\"\nk = 4", ""),
-        (20_000, "kind = \"ring\"", "[execution]\nmax_memory_bytes = 1\nthreads = 20000"),
-        (5000, "kind = \"ring\"", "[record]\nevery = 1\n[execution]\nlocality = \"graph\""),
+        (
+            20_000,
+            "kind = \"ring\"",
+            "[execution]\nmax_memory_bytes = 1\nthreads = 20000",
+        ),
+        (
+            5000,
+            "kind = \"ring\"",
+            "[record]\nevery = 1\n[execution]\nlocality = \"graph\"",
+        ),
     ] {
         let st = coop_fuzz::scenario::run(big_team(n, graph, extra).as_bytes());
         assert_eq!(st.parsed, 1, "{st:?}");

@@ -59,7 +59,8 @@ fn steps_for(w: Workload, n: usize) -> u64 {
 fn session(w: Workload, n: usize, physics: bool) -> Session {
     let plan = Plan::build(scenario(w, n, physics, 1)).expect("workload scenario is valid");
     let mut s = Session::new(&plan).expect("session builds");
-    s.advance(warmup_steps(w), &mut Silent).expect("warm-up runs");
+    s.advance(warmup_steps(w), &mut Silent)
+        .expect("warm-up runs");
     if let Err(e) = check(w, &s) {
         panic!("{} n = {n}: not working after the warm-up: {e}", w.name());
     }
@@ -111,7 +112,11 @@ fn step(c: &mut Criterion) {
 }
 
 fn setup(c: &mut Criterion) {
-    for w in [Workload::Consensus, Workload::TransportPi, Workload::FranchiSpin] {
+    for w in [
+        Workload::Consensus,
+        Workload::TransportPi,
+        Workload::FranchiSpin,
+    ] {
         let mut g = c.benchmark_group(format!("setup/{}", w.name()));
         g.sampling_mode(SamplingMode::Flat);
         for n in SIZES {

@@ -26,12 +26,20 @@ fn arg(name: &str, default: usize) -> usize {
 fn main() {
     let max_n = arg("--max-n", 1_000_000);
     let rounds = arg("--rounds", 5);
-    for w in [Workload::Consensus, Workload::TransportPi, Workload::FranchiSpin] {
+    for w in [
+        Workload::Consensus,
+        Workload::TransportPi,
+        Workload::FranchiSpin,
+    ] {
         let sizes: Vec<usize> = [1_000, 10_000, 100_000, 1_000_000]
             .into_iter()
             .filter(|&n| n <= max_n)
             .collect();
-        let budget = if w == Workload::FranchiSpin { 1.5e6 } else { 2.0e7 };
+        let budget = if w == Workload::FranchiSpin {
+            1.5e6
+        } else {
+            2.0e7
+        };
         let mut sessions: Vec<(usize, Session, u64)> = sizes
             .iter()
             .map(|&n| {

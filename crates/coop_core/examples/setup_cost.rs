@@ -23,7 +23,11 @@ fn main() {
             sess_ns += (t2 - t1).as_nanos();
             run_ns += (t3 - t2).as_nanos();
         }
-        println!("physics {physics}: plan {:.1} µs, session {:.1} µs, 100 steps {:.1} µs",
-            plan_ns as f64 / reps as f64 / 1e3, sess_ns as f64 / reps as f64 / 1e3, run_ns as f64 / reps as f64 / 1e3);
+        println!(
+            "physics {physics}: plan {:.1} µs, session {:.1} µs, 100 steps {:.1} µs",
+            plan_ns as f64 / reps as f64 / 1e3,
+            sess_ns as f64 / reps as f64 / 1e3,
+            run_ns as f64 / reps as f64 / 1e3
+        );
     }
 }

@@ -83,7 +83,11 @@ impl Workload {
     /// The largest team it is meant for (see the module doc).
     #[must_use]
     pub fn max_n(self) -> usize {
-        if self.needs_physics() { 1000 } else { usize::MAX }
+        if self.needs_physics() {
+            1000
+        } else {
+            usize::MAX
+        }
     }
 
     #[must_use]
@@ -155,7 +159,12 @@ pub fn scenario(w: Workload, n: usize, physics: bool, threads: u32) -> ScenarioS
         })
         .collect();
     let (algorithm, rounds_per_step, graph, spin) = match w {
-        Workload::Consensus => (AlgorithmSpec::Consensus { values: None }, 1, GraphSpec::Ring, 0.0),
+        Workload::Consensus => (
+            AlgorithmSpec::Consensus { values: None },
+            1,
+            GraphSpec::Ring,
+            0.0,
+        ),
         Workload::TransportPi => (
             AlgorithmSpec::TransportPi(TransportPiGains {
                 k: 0.08,
@@ -176,7 +185,11 @@ pub fn scenario(w: Workload, n: usize, physics: bool, threads: u32) -> ScenarioS
         ),
         Workload::FranchiObserve | Workload::FranchiTrack => {
             let (a, b) = (coprime_offset(n32, n32 / 3), coprime_offset(n32, n32 / 4));
-            let offsets = if a == b || a + b == n32 { vec![a] } else { vec![a, b] };
+            let offsets = if a == b || a + b == n32 {
+                vec![a]
+            } else {
+                vec![a, b]
+            };
             (
                 AlgorithmSpec::Franchi(franchi_spec(w)),
                 1,
@@ -258,7 +271,11 @@ pub fn check(w: Workload, session: &Session) -> Result<String, String> {
     match w {
         Workload::Consensus => {
             let x = column("x").ok_or("no probe x")?;
-            let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            let (lo, hi) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
             if !(lo.is_finite() && hi.is_finite()) {
                 return Err(format!("consensus values not finite: [{lo}, {hi}]"));
             }

@@ -132,9 +132,20 @@ fn memory_order_changes_nothing() {
     let mut franchi = common::franchi(20, 0.01, 3);
     franchi.duration_s = 30.0;
     franchi.channel.drop_prob = 0.05;
-    franchi.channel.crashes = vec![Crash { robot: 7, t_s: 25.0 }];
-    let (a, b) = (0, Plan::build(franchi.clone()).unwrap().graph.neighbors(0)[0]);
-    franchi.channel.link_failures = vec![LinkFailure { a, b, t0_s: 3.0, t1_s: 4.0 }];
+    franchi.channel.crashes = vec![Crash {
+        robot: 7,
+        t_s: 25.0,
+    }];
+    let (a, b) = (
+        0,
+        Plan::build(franchi.clone()).unwrap().graph.neighbors(0)[0],
+    );
+    franchi.channel.link_failures = vec![LinkFailure {
+        a,
+        b,
+        t0_s: 3.0,
+        t1_s: 4.0,
+    }];
     let mut scattered = noisy_consensus(2, 3);
     scattered.graph = GraphSpec::Circulant { offsets: vec![97] };
     for base in [franchi, noisy_consensus(1, 2), scattered] {

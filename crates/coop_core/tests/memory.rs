@@ -14,7 +14,10 @@ fn a_run_above_the_limit_is_refused_naming_robots() {
     match Plan::build(s) {
         Err(CoreError::Scenario(e)) => {
             assert_eq!(e.field, "robots", "{e}");
-            assert!(e.reason.contains("GiB") && e.reason.contains("max_memory_bytes"), "{e}");
+            assert!(
+                e.reason.contains("GiB") && e.reason.contains("max_memory_bytes"),
+                "{e}"
+            );
         }
         other => panic!("expected a ScenarioError, got {other:?}"),
     }
@@ -37,7 +40,11 @@ fn a_recording_above_the_limit_is_refused_naming_record() {
 /// counters, topology, I/O) for the three decentralized algorithms.
 #[test]
 fn the_estimate_matches_what_a_run_holds() {
-    for w in [Workload::Consensus, Workload::TransportPi, Workload::FranchiSpin] {
+    for w in [
+        Workload::Consensus,
+        Workload::TransportPi,
+        Workload::FranchiSpin,
+    ] {
         let plan = Plan::build(scenario(w, 50_000, false, 1)).unwrap();
         let est = estimate(&plan);
         let part = |name: &str| est.parts.iter().find(|(p, _)| *p == name).unwrap().1 as f64;
@@ -48,6 +55,10 @@ fn the_estimate_matches_what_a_run_holds() {
         let out = s.finish();
         let held = runtime + out.state_bytes.iter().sum::<usize>() as f64;
         let ratio = predicted / held;
-        assert!((0.7..1.3).contains(&ratio), "{}: predicted {predicted}, held {held}", w.name());
+        assert!(
+            (0.7..1.3).contains(&ratio),
+            "{}: predicted {predicted}, held {held}",
+            w.name()
+        );
     }
 }

@@ -39,16 +39,27 @@ fn franchi_spin_works_on_a_big_team_without_physics() {
 /// depend on n (printed for docs/benchmarks.md: `cargo test --test workloads -- --nocapture`).
 #[test]
 fn per_robot_state_is_the_same_at_every_n() {
-    for w in [Workload::Consensus, Workload::TransportPi, Workload::FranchiSpin] {
+    for w in [
+        Workload::Consensus,
+        Workload::TransportPi,
+        Workload::FranchiSpin,
+    ] {
         let mut seen = Vec::new();
         for n in [10, 1000, 5000] {
             let s = played(w, n, false);
             let runtime = s.runtime_bytes() as f64 / n as f64;
             let out = s.finish();
             let state = out.state_bytes.iter().sum::<usize>() as f64 / n as f64;
-            eprintln!("{} n = {n}: agent state {state:.0} B, runtime {runtime:.0} B per robot", w.name());
+            eprintln!(
+                "{} n = {n}: agent state {state:.0} B, runtime {runtime:.0} B per robot",
+                w.name()
+            );
             seen.push(out.state_bytes[0]);
         }
-        assert!(seen.windows(2).all(|w| w[0] == w[1]), "{}: {seen:?}", w.name());
+        assert!(
+            seen.windows(2).all(|w| w[0] == w[1]),
+            "{}: {seen:?}",
+            w.name()
+        );
     }
 }

@@ -39,7 +39,8 @@ impl Agent for ConsensusAgent {
     fn sense(&mut self, _edges: &mut [()], _local: &Local) {}
 
     fn exchange(
-        &mut self, _edges: &mut [()],
+        &mut self,
+        _edges: &mut [()],
         _round: u32,
         inbox: &Inbox<'_, ConsensusMsg>,
         out: &mut Outbox<'_, ConsensusMsg>,
@@ -57,5 +58,4 @@ impl Agent for ConsensusAgent {
     fn probe(&self, _edges: &[()], out: &mut [f64]) {
         out[0] = self.avg.value;
     }
-
 }

@@ -85,7 +85,10 @@ mod tests {
         assert!(g.is_connected());
         let order = reverse_cuthill_mckee(&g);
         let pos = positions(&order);
-        assert!(pos.iter().all(|&p| p < n as usize), "every robot placed once");
+        assert!(
+            pos.iter().all(|&p| p < n as usize),
+            "every robot placed once"
+        );
         let identity = median_edge_span(&g, |i| i as usize);
         let rcm = median_edge_span(&g, |i| pos[i as usize]);
         assert!(identity > 3000, "{identity}");

@@ -13,7 +13,6 @@
 //! sorts by slot (stably: per-edge FIFO) when it commits them, so a receiver finds its own in
 //! O(log entries).
 
-
 use crate::error::{AllocError, try_vec};
 
 /// How a sender's record of one round is to be read.
@@ -129,7 +128,9 @@ impl<M> Arena<M> {
         Ok(Self {
             round: 0,
             out: try_vec("message arenas", n, |_| Out::default())?,
-            pools: try_vec("message arenas", n.div_ceil(1 << shift), |_| Pool::default())?,
+            pools: try_vec("message arenas", n.div_ceil(1 << shift), |_| {
+                Pool::default()
+            })?,
             shift,
         })
     }
@@ -148,7 +149,8 @@ impl<M> Arena<M> {
     /// Sender `k`'s list entries on its slot `slot` (delivered or not), in send order.
     #[inline]
     pub(super) fn entries_on(&self, k: usize, out: &Out<M>, slot: u32) -> &[Entry<M>] {
-        let all = &self.pools[k >> self.shift].entries[out.start as usize..(out.start + out.len) as usize];
+        let all = &self.pools[k >> self.shift].entries
+            [out.start as usize..(out.start + out.len) as usize];
         let lo = all.partition_point(|e| e.slot < slot);
         let hi = lo + all[lo..].partition_point(|e| e.slot == slot);
         &all[lo..hi]
@@ -167,7 +169,8 @@ impl<M> Arena<M> {
             Mode::Broadcast => {
                 let mut c = out.ok.count_ones() as usize;
                 for w in 0..degree.div_ceil(64).saturating_sub(1) {
-                    c += self.pools[k >> self.shift].wide[out.start as usize + w].count_ones() as usize;
+                    c += self.pools[k >> self.shift].wide[out.start as usize + w].count_ones()
+                        as usize;
                 }
                 c
             }

@@ -25,7 +25,11 @@ impl<'a, M> Due<'a, M> {
     pub(super) fn get(&self, j: usize) -> &'a Arena<M> {
         // j < count ≤ latency < ring length: one wrap at most (no division).
         let i = self.first + j;
-        &self.ring[if i >= self.ring.len() { i - self.ring.len() } else { i }]
+        &self.ring[if i >= self.ring.len() {
+            i - self.ring.len()
+        } else {
+            i
+        }]
     }
 }
 
@@ -141,7 +145,10 @@ impl<'a, M> Iterator for InboxIter<'a, M> {
                 Mode::Empty => {}
                 Mode::Broadcast => {
                     if a.broadcast_ok(k, out, self.rev[s]) {
-                        let msg = out.msg.as_ref().expect("a broadcast record holds its message");
+                        let msg = out
+                            .msg
+                            .as_ref()
+                            .expect("a broadcast record holds its message");
                         return Some((s, self.nb_id[s], msg));
                     }
                 }
@@ -224,7 +231,11 @@ impl<M: Clone> Outbox<'_, M> {
                 self.out.mode = Mode::List;
                 self.out.start = self.pool.entries.len() as u32;
                 self.out.len = 0;
-                let m = self.out.msg.clone().expect("a broadcast record holds its message");
+                let m = self
+                    .out
+                    .msg
+                    .clone()
+                    .expect("a broadcast record holds its message");
                 for slot in 0..self.neighbors.len() {
                     self.push(slot as u32, m.clone());
                 }

@@ -16,7 +16,7 @@ pub mod wire;
 
 pub use accounting::NetCounters;
 pub use channel::{ChannelModel, Crash, LinkFailure};
-pub use message::{Message, encoded_len};
 pub use mailbox::{Inbox, InboxIter, Outbox};
+pub use message::{Message, encoded_len};
 pub use router::{RoundView, Router, UnitPort};
 pub use topology::{Layout, Topology, unit_size};

@@ -22,7 +22,6 @@
 //! the first round at or after their delivery round).
 
 use super::accounting::NetCounters;
-use crate::error::try_vec;
 use super::arena::{Arena, Mode, Out, Pool};
 use super::channel::ChannelModel;
 use super::faults::Faults;
@@ -30,6 +29,7 @@ use super::mailbox::{Due, Inbox, Outbox};
 use super::message::{Message, encoded_len};
 use super::topology::{Layout, Topology};
 use super::wire::{self, envelope_len};
+use crate::error::try_vec;
 use crate::error::{RouteError, WireError};
 use crate::graph::CommGraph;
 use crate::ids::{RobotId, Stream, rng_for};
@@ -177,7 +177,10 @@ impl<M: Message> UnitPort<'_, M> {
             Mode::Empty => {}
             Mode::Broadcast => {
                 let d = topo.degree(p);
-                let msg = out.msg.as_ref().expect("a broadcast record holds its message");
+                let msg = out
+                    .msg
+                    .as_ref()
+                    .expect("a broadcast record holds its message");
                 let bytes = envelope_len(encoded_len(msg)) as u64;
                 out.bytes = bytes as u32;
                 c.msgs_sent += d as u64;
@@ -190,7 +193,8 @@ impl<M: Message> UnitPort<'_, M> {
                 if f.clean(p) {
                     out.ok = low_bits(d.min(64));
                     for w in 0..words {
-                        self.pool.wide[out.start as usize + w] = low_bits((d - 64 * (w + 1)).min(64));
+                        self.pool.wide[out.start as usize + w] =
+                            low_bits((d - 64 * (w + 1)).min(64));
                     }
                     return;
                 }
@@ -229,7 +233,10 @@ impl<M: Message> UnitPort<'_, M> {
                             .and_then(|b| wire::decode::<M>(&b).map(|(_, m)| (b.len(), m)))
                         {
                             Ok((len, back)) => {
-                                debug_assert_eq!(len as u64, bytes, "computed and encoded sizes agree");
+                                debug_assert_eq!(
+                                    len as u64, bytes,
+                                    "computed and encoded sizes agree"
+                                );
                                 bytes = len as u64;
                                 e.msg = back;
                             }
@@ -414,7 +421,10 @@ impl<M: Message> Router<M> {
     /// round.
     #[must_use]
     pub fn wire_roundtrip(mut self, on: bool) -> Self {
-        debug_assert_eq!(self.calls, 0, "wire_roundtrip is set before the first round");
+        debug_assert_eq!(
+            self.calls, 0,
+            "wire_roundtrip is set before the first round"
+        );
         self.wire_roundtrip = on;
         self.seq = if on {
             vec![0; self.topo.directed_edges()]
@@ -573,11 +583,14 @@ impl<M: Message> Router<M> {
     }
 
     fn take_wire_error(&mut self) -> Option<WireError> {
-        self.status.iter_mut().find_map(|s| s.wire.take()).inspect(|_| {
-            for s in &mut self.status {
-                s.wire = None;
-            }
-        })
+        self.status
+            .iter_mut()
+            .find_map(|s| s.wire.take())
+            .inspect(|_| {
+                for s in &mut self.status {
+                    s.wire = None;
+                }
+            })
     }
 
     /// One whole round at once, robot by robot: the loop's path. `items` has one element per

@@ -71,7 +71,9 @@ impl Layout {
     #[inline]
     #[must_use]
     pub fn pos_of(&self, id: RobotId) -> usize {
-        self.pos_of.as_ref().map_or(id as usize, |v| v[id as usize] as usize)
+        self.pos_of
+            .as_ref()
+            .map_or(id as usize, |v| v[id as usize] as usize)
     }
 
     /// Bytes held (two u32 per robot unless the identity).

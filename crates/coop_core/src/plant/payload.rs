@@ -1,8 +1,8 @@
 //! The payload world: one dynamic rigid body carrying point-mass robots, pushed by their forces.
 
+use super::colliders::{obstacle_shape, payload_shape};
 use super::convert::{perp, to_na, to_rapier};
 use super::friction::{Friction, StepState};
-use super::colliders::{obstacle_shape, payload_shape};
 use super::shape::{Obstacle, Shape};
 use nalgebra::{Rotation2, Vector2};
 use rapier2d_f64::prelude::*;
@@ -134,11 +134,12 @@ impl PayloadPlant {
             .additional_mass_properties(robots_mass)
             .allow_fast_rotation(true)
             .can_sleep(false);
-        let load = ColliderBuilder::new(payload_shape(&cfg.shape)).mass_properties(MassProperties::new(
-            to_rapier(&cfg.load_com_in_body),
-            cfg.load_mass_kg,
-            cfg.load_inertia_kg_m2,
-        ));
+        let load =
+            ColliderBuilder::new(payload_shape(&cfg.shape)).mass_properties(MassProperties::new(
+                to_rapier(&cfg.load_com_in_body),
+                cfg.load_mass_kg,
+                cfg.load_inertia_kg_m2,
+            ));
         let (body, _) = world.insert(rb, load);
         {
             let b = &mut world.bodies[body];

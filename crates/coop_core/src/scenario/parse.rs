@@ -63,6 +63,9 @@ mod tests {
             assert_eq!(e.field, "scenario");
             assert!(e.reason.contains(what), "{e}");
         }
-        assert_eq!(from_json_str("{}").expect_err("incomplete").field, "scenario");
+        assert_eq!(
+            from_json_str("{}").expect_err("incomplete").field,
+            "scenario"
+        );
     }
 }

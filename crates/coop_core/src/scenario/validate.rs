@@ -454,7 +454,10 @@ fn validate_franchi(f: &FranchiSpec, s: &ScenarioSpec) -> R {
         x.inertia_period_s,
     )?;
     finite(&format!("{a}.excitation.force_n"), x.force_n)?;
-    non_negative(&format!("{a}.excitation.spin_hold_n_m_s"), x.spin_hold_n_m_s)?;
+    non_negative(
+        &format!("{a}.excitation.spin_hold_n_m_s"),
+        x.spin_hold_n_m_s,
+    )?;
     positive(&format!("{a}.excitation.force_period_s"), x.force_period_s)?;
     let e = &f.estimator;
     // The filters' gains are k_f·dt per sample: a dt that is not a time is named as such.
@@ -512,7 +515,9 @@ fn validate_franchi(f: &FranchiSpec, s: &ScenarioSpec) -> R {
         if q < 2 {
             return err(
                 format!("{a}.estimator.silence_steps"),
-                format!("must be at least 2 (a neighbour is taken as gone after that many silent steps), got {q}"),
+                format!(
+                    "must be at least 2 (a neighbour is taken as gone after that many silent steps), got {q}"
+                ),
             );
         }
     }

@@ -53,7 +53,6 @@ impl ArmWorld {
     }
 }
 
-
 impl World for ArmWorld {
     fn begin_step(&mut self, _alive: &[bool], _oracle: bool) {
         // No manipulator agent is an oracle: a centralized baseline gets its data through

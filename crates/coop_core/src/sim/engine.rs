@@ -15,12 +15,12 @@ use super::{Progress, RunOutput};
 use crate::agent::{Agent, Command, probe_width};
 use crate::error::CoreError;
 use crate::net::{Layout, NetCounters, Router, Topology};
-use std::sync::Arc;
 use crate::record::Recording;
 use crate::scenario::{NoiseSpec, Plan};
 use nalgebra::Vector2;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// What every robot's turn reads in one step.
 struct Step<'a, W> {
@@ -136,7 +136,11 @@ impl<A: Agent> UnitItem<'_, A> {
         let r = s.topo.edges_of(self.start + local);
         let agent = &mut self.agents[local];
         let edges = &mut self.edges[r.start - self.edge_base..r.end - self.edge_base];
-        let cmd = if alive { agent.act(edges) } else { Command::Idle };
+        let cmd = if alive {
+            agent.act(edges)
+        } else {
+            Command::Idle
+        };
         if let Some(f) = self.force.get_mut(local) {
             *f = force_of(&cmd);
         } else if let Some(t) = self.tau.get_mut(local) {
@@ -220,7 +224,12 @@ pub(crate) struct Engine<A: Agent, W> {
 
 impl<A: Agent, W: World> Engine<A, W> {
     /// Builds the router, the I/O and the recorder around `agents` (by position) and `world`.
-    pub(crate) fn new(plan: &Plan, world: W, agents: Vec<A>, parallel: bool) -> Result<Self, CoreError> {
+    pub(crate) fn new(
+        plan: &Plan,
+        world: W,
+        agents: Vec<A>,
+        parallel: bool,
+    ) -> Result<Self, CoreError> {
         let spec = &plan.spec;
         let n = plan.n();
         let layout = plan.layout.clone();
@@ -264,7 +273,11 @@ impl<A: Agent, W: World> Engine<A, W> {
     }
 
     /// Plays up to `max_steps` steps (fewer at the end of the run). Returns how many.
-    pub(crate) fn advance(&mut self, max_steps: u64, progress: &mut dyn Progress) -> Result<u64, CoreError> {
+    pub(crate) fn advance(
+        &mut self,
+        max_steps: u64,
+        progress: &mut dyn Progress,
+    ) -> Result<u64, CoreError> {
         let mut played = 0;
         while played < max_steps && !self.done() {
             self.step()?;
@@ -331,28 +344,33 @@ impl<A: Agent, W: World> Engine<A, W> {
                 &mut self.io,
                 &mut self.probes,
             );
-            self.router.round(g, t_s, parallel, items, |rv, port, mut u| {
-                for local in 0..u.agents.len() {
-                    let p = u.start + local;
-                    let a = alive[p];
-                    if first {
-                        u.sense(&step, local, a);
+            self.router
+                .round(g, t_s, parallel, items, |rv, port, mut u| {
+                    for local in 0..u.agents.len() {
+                        let p = u.start + local;
+                        let a = alive[p];
+                        if first {
+                            u.sense(&step, local, a);
+                        }
+                        let (agent, edges) = u.robot(step.topo, local);
+                        port.robot(rv, p, |inbox, out| agent.exchange(edges, r, inbox, out));
+                        if last {
+                            u.act(&step, local, a);
+                        }
                     }
-                    let (agent, edges) = u.robot(step.topo, local);
-                    port.robot(rv, p, |inbox, out| agent.exchange(edges, r, inbox, out));
-                    if last {
-                        u.act(&step, local, a);
-                    }
-                }
-            })?;
+                })?;
         }
         if recorded {
             let layout = &self.layout;
             let g = &mut self.gather;
             let alive_id = Gather::by_id(layout, &mut g.alive, &self.live.alive, 1);
             let probes_id = Gather::by_id(layout, &mut g.probes, &self.probes, width);
-            let counters_id =
-                Gather::by_id(layout, &mut g.counters, self.router.counters_by_position(), 1);
+            let counters_id = Gather::by_id(
+                layout,
+                &mut g.counters,
+                self.router.counters_by_position(),
+                1,
+            );
             self.rec.push(t_s, alive_id, probes_id, |i| counters_id[i]);
             self.world.record(&mut self.rec, &self.io);
         }

@@ -26,8 +26,16 @@ pub(crate) struct Io {
 impl Io {
     pub(crate) fn new(n: usize, seed: u64, noise: &NoiseSpec, layout: &Layout, arms: bool) -> Self {
         Self {
-            force: if arms { Vec::new() } else { vec![Vector2::zeros(); n] },
-            tau: if arms { vec![[0.0; MAX_DOF]; n] } else { Vec::new() },
+            force: if arms {
+                Vec::new()
+            } else {
+                vec![Vector2::zeros(); n]
+            },
+            tau: if arms {
+                vec![[0.0; MAX_DOF]; n]
+            } else {
+                Vec::new()
+            },
             v_meas: vec![Vector2::zeros(); n],
             rng: if noise.is_zero() {
                 Vec::new()

@@ -55,7 +55,11 @@ fn parts<A: Agent>(plan: &Plan, heap_per_robot: u64, world_per_robot: u64) -> Me
         spec.execution.wire_roundtrip,
     );
     let noise = if spec.noise.is_zero() { 0 } else { 320 };
-    let command = if plan.arms.is_some() { 8 * crate::model::MAX_DOF as u64 } else { 16 };
+    let command = if plan.arms.is_some() {
+        8 * crate::model::MAX_DOF as u64
+    } else {
+        16
+    };
     let io = n * (command + 16 + noise);
     let probes = n * width * 8 * if permuted { 2 } else { 1 };
     let plan_bytes = n * (std::mem::size_of::<RobotSpec>() as u64 + 24 + 4) + 4 * e;
@@ -81,7 +85,9 @@ fn parts<A: Agent>(plan: &Plan, heap_per_robot: u64, world_per_robot: u64) -> Me
 #[must_use]
 pub fn estimate(plan: &Plan) -> MemoryEstimate {
     let n = plan.n() as u64;
-    let d = (2 * plan.graph.edge_count() as u64).checked_div(n).unwrap_or(0);
+    let d = (2 * plan.graph.edge_count() as u64)
+        .checked_div(n)
+        .unwrap_or(0);
     let latency = u64::from(plan.spec.channel.latency_rounds);
     // A manipulator is a rapier multibody (base, links, their colliders and joints).
     let arm = 16 << 10;

@@ -87,7 +87,9 @@ pub fn run_plan(plan: &Plan, progress: &mut dyn Progress) -> Result<RunOutput, C
 /// The team's agents, `make(i)` for robot i, their vector reserved fallibly (for a large team
 /// it is one of the set-up's biggest allocations).
 fn agents_for<A>(n: u32, mut make: impl FnMut(u32) -> A) -> Result<Vec<A>, CoreError> {
-    Ok(crate::error::try_vec("agents", n as usize, |i| make(i as u32))?)
+    Ok(crate::error::try_vec("agents", n as usize, |i| {
+        make(i as u32)
+    })?)
 }
 
 /// The session of a plan's algorithm, and the warnings the scenario itself gives.
@@ -103,14 +105,22 @@ fn build_agents_session(plan: &Plan) -> Result<Session, CoreError> {
     match &plan.spec.algorithm {
         AlgorithmSpec::TransportPi(gains) => {
             let shared = TransportPiAgent::shared(*gains, plan.spec.dt_s);
-            let agents = agents_for(n, |i| TransportPiAgent::new(&agent_context(plan, i), &shared))?;
+            let agents = agents_for(n, |i| {
+                TransportPiAgent::new(&agent_context(plan, i), &shared)
+            })?;
             Session::with_agents(plan, agents)
         }
         AlgorithmSpec::Franchi(f) => {
             let mut out = match f.mode {
                 FranchiMode::Estimated => {
                     let c = &plan.spec.channel;
-                    let shared = FranchiShared::new(f, plan.spec.dt_s, c.latency_rounds, plan.spec.rounds_per_step, c.drop_prob);
+                    let shared = FranchiShared::new(
+                        f,
+                        plan.spec.dt_s,
+                        c.latency_rounds,
+                        plan.spec.rounds_per_step,
+                        c.drop_prob,
+                    );
                     let agents =
                         agents_for(n, |i| FranchiAgent::new(&agent_context(plan, i), &shared))?;
                     Session::with_agents(plan, agents)
@@ -152,7 +162,9 @@ fn build_agents_session(plan: &Plan) -> Result<Session, CoreError> {
                 let ctx = agent_context(plan, i);
                 let x0 = match values {
                     Some(v) => v[i as usize],
-                    None => rng_for(plan.spec.seed, Stream::AgentInit, u64::from(i)).random::<f64>(),
+                    None => {
+                        rng_for(plan.spec.seed, Stream::AgentInit, u64::from(i)).random::<f64>()
+                    }
                 };
                 ConsensusAgent::new(&ctx, x0)
             })?;
@@ -199,7 +211,8 @@ pub(crate) trait World: Sync {
     /// baseline agents are given ([`Agent::ORACLE`]). `alive` is by position.
     fn begin_step(&mut self, alive: &[bool], oracle: bool);
     /// The own sensor reading of the robot at position `p`, noise drawn from its own stream.
-    fn sense(&self, p: usize, step: u64, t_s: f64, io: io::RobotIo<'_>, noise: &NoiseSpec) -> Local;
+    fn sense(&self, p: usize, step: u64, t_s: f64, io: io::RobotIo<'_>, noise: &NoiseSpec)
+    -> Local;
     /// Appends this world's channels of one sample (the state read by `begin_step`).
     fn record(&mut self, rec: &mut Recording, io: &io::Io);
     /// Applies every robot's command over the control step and advances the world.
@@ -323,7 +336,11 @@ impl Session {
         } else {
             let mut slots: Vec<Option<A>> = agents.into_iter().map(Some).collect();
             (0..plan.n())
-                .map(|p| slots[plan.layout.id_of(p) as usize].take().expect("a permutation"))
+                .map(|p| {
+                    slots[plan.layout.id_of(p) as usize]
+                        .take()
+                        .expect("a permutation")
+                })
                 .collect()
         };
         let pool = if parallel {
@@ -357,7 +374,11 @@ impl Session {
     }
 
     /// Plays up to `max_steps` control steps; returns how many were played (0 once done).
-    pub fn advance(&mut self, max_steps: u64, progress: &mut dyn Progress) -> Result<u64, CoreError> {
+    pub fn advance(
+        &mut self,
+        max_steps: u64,
+        progress: &mut dyn Progress,
+    ) -> Result<u64, CoreError> {
         let inner = &mut self.inner;
         match &self.pool {
             Some(pool) => pool.install(|| inner.advance(max_steps, progress)),
@@ -410,7 +431,10 @@ impl Session {
     pub fn finish(self) -> RunOutput {
         let mut out = self.inner.finish();
         out.warnings.extend(self.warnings);
-        let mut notes = self.notes.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut notes = self
+            .notes
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         out.warnings.append(&mut notes);
         out
     }

@@ -1,8 +1,8 @@
 //! The payload with force robots as the loop's [`World`]: each robot senses the velocity of its
 //! attachment point and acts with a force there.
 
-use super::{Notes, World};
 use super::io::{Io, RobotIo};
+use super::{Notes, World};
 use crate::agent::{Local, Oracle};
 use crate::net::Layout;
 use crate::plant::{BodySnapshot, PayloadPlant, PlantConfig};

@@ -248,7 +248,8 @@ impl Agent for ElObserverAgent {
 
     /// (15), (17)–(18): one consensus round on the reference estimate and the global state.
     fn exchange(
-        &mut self, _edges: &mut [()],
+        &mut self,
+        _edges: &mut [()],
         round: u32,
         inbox: &Inbox<'_, ElObserverMsg>,
         out: &mut Outbox<'_, ElObserverMsg>,

@@ -12,8 +12,8 @@
 //!   the J⁻¹ fit, the z_C observer, the m⁻¹ fit; then predict every estimate to step k and
 //!   apply the force of the current phase.
 
-use super::membership::{FaultKey, Schedule};
 use super::control::{Knowledge, hold_torque_n_m, references, spin_force, tracking_force};
+use super::membership::{FaultKey, Schedule};
 use super::msg::{DYN, FranchiMsg, HISTORY, step_of};
 use super::pair::{PairGains, PairTracker};
 use super::phase::{Phase, common_force_n, inertia_torque_n_m};
@@ -21,12 +21,12 @@ use super::probes::{PROBES, ProbeRow, valid};
 use super::spec::FranchiSpec;
 use super::timing::{AlphaBeta, AlphaBetaGains, StepRing, Turner};
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
-use crate::ids::RobotId;
 use crate::blocks::centroid::CentroidEstimator;
 use crate::blocks::consensus::metropolis_weight;
 use crate::blocks::filtered_lls::{LlsGains, ScalarLls};
 use crate::blocks::push_sum::{PushSum, PushSumLink, PushSumTotals};
 use crate::blocks::zc_observer::ZcObserver;
+use crate::ids::RobotId;
 use crate::net::{Inbox, Outbox};
 use crate::plant::convert::perp;
 use nalgebra::{Matrix1, Matrix2x1, Rotation2, SVector, Vector1, Vector2};
@@ -278,7 +278,9 @@ impl FranchiAgent {
     fn adopt(&mut self, edges: &mut [FranchiEdge], key: FaultKey) {
         let sh = Arc::clone(&self.sh);
         self.fault = key;
-        self.settled_k = self.schedule.adopt(&key, &sh.spec.phases, sh.dt_s, sh.settle_steps);
+        self.settled_k = self
+            .schedule
+            .adopt(&key, &sh.spec.phases, sh.dt_s, sh.settle_steps);
         self.min_id = self.id;
         if let Some(d) = self.dynamic.as_mut() {
             d.restart();
@@ -410,10 +412,16 @@ impl FranchiAgent {
             let left_s = match p {
                 Phase::Settle => self.settled_k.saturating_sub(k) as f64 * dt,
                 p => {
-                    let next = [Phase::Spin, Phase::Inertia, Phase::Observe, Phase::Mass, Phase::Track]
-                        .into_iter()
-                        .find(|q| *q > p)
-                        .unwrap_or(Phase::Track);
+                    let next = [
+                        Phase::Spin,
+                        Phase::Inertia,
+                        Phase::Observe,
+                        Phase::Mass,
+                        Phase::Track,
+                    ]
+                    .into_iter()
+                    .find(|q| *q > p)
+                    .unwrap_or(Phase::Track);
                     Phase::start_s(phases, next) - Phase::start_s(phases, p) - t_in
                 }
             };
@@ -481,7 +489,11 @@ impl FranchiAgent {
             // ω̇ = J⁻¹ τ, τ = k_z Σ‖z_i‖² the torque the team applied over [t_s, t_s+1).
             self.j_lls
                 .update(&self.sh.lls, &Vector1::new(w_raw), &Matrix1::new(tau));
-            self.j_inv = self.j_lls.estimate(&self.sh.lls).map(|t| t.x).filter(|t| *t > 0.0);
+            self.j_inv = self
+                .j_lls
+                .estimate(&self.sh.lls)
+                .map(|t| t.x)
+                .filter(|t| *t > 0.0);
         }
         let (prev_phase, _) = self.phase(s.saturating_sub(1));
         let observing = matches!(prev_phase, Phase::Observe | Phase::Mass) && s >= 1;
@@ -523,7 +535,11 @@ impl FranchiAgent {
                 let v_c = v - w * perp(&(z_i + zc));
                 let phi = Matrix2x1::new(n * avg[0], n * avg[1]);
                 self.m_lls.update(&self.sh.lls, &v_c, &phi);
-                self.m_inv = self.m_lls.estimate(&self.sh.lls).map(|t| t.x).filter(|t| *t > 0.0);
+                self.m_inv = self
+                    .m_lls
+                    .estimate(&self.sh.lls)
+                    .map(|t| t.x)
+                    .filter(|t| *t > 0.0);
             }
         }
     }
@@ -586,16 +602,23 @@ impl FranchiAgent {
         let own = self.z_i().norm_squared();
         let moved = |now: f64, then: f64| (now - then).abs() / now.abs().max(1e-12);
         if (n - n.round()).abs() > 0.05 || n.round() < f64::from(self.degree + 1) {
-            return Some(format!("n̂ = {n:.3} is not a whole team of at least {} robots", self.degree + 1));
+            return Some(format!(
+                "n̂ = {n:.3} is not a whole team of at least {} robots",
+                self.degree + 1
+            ));
         }
         if s_hat < 0.95 * own {
-            return Some(format!("Σ‖ẑ_i‖² = {s_hat:.4} m² is below this robot's own ‖ẑ_i‖² = {own:.4} m²"));
+            return Some(format!(
+                "Σ‖ẑ_i‖² = {s_hat:.4} m² is below this robot's own ‖ẑ_i‖² = {own:.4} m²"
+            ));
         }
         match self.geometry_snap {
-            Some((_, m3, m7)) if moved(mean[3], m3) > 0.05 || moved(mean[7], m7) > 0.01 => Some(format!(
-                "the team averages were still moving (⟨‖ẑ‖²⟩ {m3:.4} → {:.4}, 1/n {m7:.4} → {:.4} in the last 1–2 s)",
-                mean[3], mean[7]
-            )),
+            Some((_, m3, m7)) if moved(mean[3], m3) > 0.05 || moved(mean[7], m7) > 0.01 => {
+                Some(format!(
+                    "the team averages were still moving (⟨‖ẑ‖²⟩ {m3:.4} → {:.4}, 1/n {m7:.4} → {:.4} in the last 1–2 s)",
+                    mean[3], mean[7]
+                ))
+            }
             _ => None,
         }
     }
@@ -694,7 +717,10 @@ impl FranchiAgent {
             (settled && self.j_inv.is_some(), valid::INERTIA),
             (settled && obs && self.zc_at_s.is_some(), valid::Z_C),
             (settled && self.m_inv.is_some(), valid::MASS),
-            (settled && phase == Phase::Track && k.is_some(), valid::TRACKING),
+            (
+                settled && phase == Phase::Track && k.is_some(),
+                valid::TRACKING,
+            ),
         ] {
             if on {
                 bits |= b;
@@ -707,9 +733,7 @@ impl FranchiAgent {
             omega: w.unwrap_or(f64::NAN),
             z_i: if kin { self.z_i() } else { nan2 },
             z_c,
-            v_c: w.map_or(nan2, |w| {
-                self.v_now - w * perp(&(self.z_i() + z_c))
-            }),
+            v_c: w.map_or(nan2, |w| self.v_now - w * perp(&(self.z_i() + z_c))),
             m: self.m_inv.map_or(f64::NAN, |t| 1.0 / t),
             j: self.j_inv.map_or(f64::NAN, |t| 1.0 / t),
             s: self.s_hat.unwrap_or(f64::NAN),
@@ -849,7 +873,7 @@ impl Agent for FranchiAgent {
                     self.unfit_at.get_or_insert(k);
                 }
                 dynamic.receive(
-                &mut edge.link,
+                    &mut edge.link,
                     &PushSumTotals {
                         sigma: SVector::from(m.sigma),
                         tau: m.tau,
@@ -893,7 +917,11 @@ impl Agent for FranchiAgent {
             fault: self.fault,
             // Before any change the anchor is robot 0 by convention: nothing to flood (and a
             // message's size does not depend on the sender's id).
-            min_id: if self.fault.epoch == 0 { 0 } else { self.min_id },
+            min_id: if self.fault.epoch == 0 {
+                0
+            } else {
+                self.min_id
+            },
             unfit: self.unfit,
         });
     }
@@ -942,7 +970,13 @@ impl Agent for FranchiAgent {
         let gone: Vec<String> = edges
             .iter()
             .filter(|e| e.silent_at != LIVE)
-            .map(|e| format!("{} (at t = {:.2} s)", e.pair.neighbor, e.silent_at as f64 * dt))
+            .map(|e| {
+                format!(
+                    "{} (at t = {:.2} s)",
+                    e.pair.neighbor,
+                    e.silent_at as f64 * dt
+                )
+            })
             .collect();
         if !gone.is_empty() {
             out.push(format!(
@@ -996,7 +1030,10 @@ impl Agent for FranchiAgent {
                  spin (initial.twist) or raise excitation.spin_gain_n_s_m",
                 self.sh.spec.estimator.min_rel_speed_m_s
             ));
-        } else if reached >= Phase::Inertia && self.s_hat.is_none() && self.geometry_refused.is_none() {
+        } else if reached >= Phase::Inertia
+            && self.s_hat.is_none()
+            && self.geometry_refused.is_none()
+        {
             out.push(
                 "the kinematic part did not converge during the spin phase (some d_ij never \
                  became valid): n and Σ‖z_i‖² are unknown; lengthen phases.spin_s"

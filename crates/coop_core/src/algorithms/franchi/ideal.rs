@@ -60,7 +60,14 @@ impl Agent for FranchiIdealAgent {
         self.truth = local.oracle;
     }
 
-    fn exchange(&mut self, _edges: &mut [()], _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
+    fn exchange(
+        &mut self,
+        _edges: &mut [()],
+        _round: u32,
+        _inbox: &Inbox<'_, ()>,
+        _out: &mut Outbox<'_, ()>,
+    ) {
+    }
 
     fn act(&mut self, _edges: &mut [()]) -> Command {
         let Some(o) = self.truth else {

@@ -103,7 +103,10 @@ impl Schedule {
 
     fn segment(&self, step: u64) -> &Segment {
         let live = &self.segs[..usize::from(self.len)];
-        live.iter().rev().find(|s| s.from() <= step).unwrap_or(&live[0])
+        live.iter()
+            .rev()
+            .find(|s| s.from() <= step)
+            .unwrap_or(&live[0])
     }
 
     /// The phase at step `step` and the time since it began (s).
@@ -130,7 +133,13 @@ impl Schedule {
 
     /// Applies the membership change `key`: from its step on, `settle_steps` of settling and
     /// the repeat of its phase (see the module). Returns the step identification resumes at.
-    pub fn adopt(&mut self, key: &FaultKey, p: &FranchiPhases, dt_s: f64, settle_steps: u64) -> u64 {
+    pub fn adopt(
+        &mut self,
+        key: &FaultKey,
+        p: &FranchiPhases,
+        dt_s: f64,
+        settle_steps: u64,
+    ) -> u64 {
         let at = u64::from(key.at_step);
         let resume = at + settle_steps;
         // The spin's clock where the change was declared, before it replaces what follows.

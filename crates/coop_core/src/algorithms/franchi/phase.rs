@@ -50,7 +50,10 @@ impl Phase {
     /// observe, mass, track): n̂ and Σ‖ẑ_i‖² are frozen by then.
     #[must_use]
     pub fn after_spin(self) -> bool {
-        matches!(self, Phase::Inertia | Phase::Observe | Phase::Mass | Phase::Track)
+        matches!(
+            self,
+            Phase::Inertia | Phase::Observe | Phase::Mass | Phase::Track
+        )
     }
 
     /// The phase a team repeats from when its membership changed during this one: the fits of

@@ -176,7 +176,8 @@ impl Agent for PredictiveAdaptiveAgent {
     }
 
     fn exchange(
-        &mut self, _edges: &mut [()],
+        &mut self,
+        _edges: &mut [()],
         round: u32,
         inbox: &Inbox<'_, PredictiveAdaptiveMsg>,
         out: &mut Outbox<'_, PredictiveAdaptiveMsg>,

@@ -3,8 +3,8 @@
 use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec, TeamConstants};
 use crate::net::{Inbox, Outbox};
 use nalgebra::Vector2;
-use std::sync::Arc;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Gains and the one piece of task knowledge each robot has: the desired velocity (speed along
 /// the target direction), in the world frame.
@@ -36,7 +36,10 @@ pub struct TransportPiAgent {
 impl TransportPiAgent {
     /// The team's shared constants: the gains and the control period.
     #[must_use]
-    pub fn shared(gains: TransportPiGains, dt_s: f64) -> Arc<TeamConstants<(TransportPiGains, f64)>> {
+    pub fn shared(
+        gains: TransportPiGains,
+        dt_s: f64,
+    ) -> Arc<TeamConstants<(TransportPiGains, f64)>> {
         Arc::new(TeamConstants((gains, dt_s)))
     }
 
@@ -83,7 +86,14 @@ impl Agent for TransportPiAgent {
         self.v_meas_in_world = local.v_contact_in_world;
     }
 
-    fn exchange(&mut self, _edges: &mut [()], _round: u32, _inbox: &Inbox<'_, ()>, _out: &mut Outbox<'_, ()>) {}
+    fn exchange(
+        &mut self,
+        _edges: &mut [()],
+        _round: u32,
+        _inbox: &Inbox<'_, ()>,
+        _out: &mut Outbox<'_, ()>,
+    ) {
+    }
 
     fn act(&mut self, _edges: &mut [()]) -> Command {
         let (gains, dt_s) = &self.sh.0;
