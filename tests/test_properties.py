@@ -153,7 +153,7 @@ def algorithms(draw, n: int, latency: int, rounds: int):
                                    phases=phases, estimator=estimator)
 
 
-CHANNELS = ["payload", "robots", "forces", "velocities", "estimates", "network", "joints", "torques", "wrenches", "arms"]
+CHANNELS = ["payload", "robots", "forces", "velocities", "estimates", "truth", "network", "joints", "torques", "wrenches", "arms"]
 
 
 @st.composite

@@ -46,7 +46,7 @@ def test_unrecorded_channel_says_so(small):
 def test_save_load_is_lossless(small, tmp_path):
     d = small.to_dict()
     d["noise"] = coop.Noise(velocity_std_m_s=0.01)
-    d["record"] = coop.Record(channels=["payload", "robots", "forces", "velocities", "estimates", "network"])
+    d["record"] = coop.Record(channels=["payload", "robots", "forces", "velocities", "estimates", "truth", "network"])
     r = coop.run(d)
     p = r.save(tmp_path / "run.npz")
     q = coop.load(p)

@@ -17,7 +17,7 @@ numpy arrays off the :class:`Result`::
 from . import algorithms, analysis, graph, robots
 from ._coop import __version__
 from .errors import CoopError, InternalError, NotRecorded, ResultFormatError, RouteError, ScenarioError, WireError
-from .result import NetworkStats, Result, RunWarning, load
+from .result import NetworkStats, Result, RunWarning, load, record_columns
 from .runner import ProgressBar, run, sweep
 from .scenario import Box, Channel, Crash, Friction, Grasp, LinkFailure, Noise, Payload, Record, Scenario, Wall
 
@@ -26,5 +26,5 @@ __all__ = [
     "NetworkStats", "Noise", "NotRecorded", "Payload", "ProgressBar", "Record", "Result", "ResultFormatError",
     "RouteError", "RunWarning", "Scenario",
     "ScenarioError", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",
-    "robots", "run", "sweep",
+    "record_columns", "robots", "run", "sweep",
 ]

@@ -1,5 +1,6 @@
 """Manipulator results: the truths the analysis compares estimates with (the load point, the
-internal wrenches, each arm's dynamic parameters) and the reference time law.
+internal wrenches, each arm's dynamic parameters and the reference move, the last two as the
+core recorded them in ``res.truth``).
 
 Conventions (``docs/scenario.md``): the load point p_o is the load's centre of mass; a robot's
 internal wrench is its wrench on the load, moved to p_o, minus the team's mean (what squeezes
@@ -12,33 +13,28 @@ from typing import Any
 
 import numpy as np
 
-
-def true_params(arm: dict) -> np.ndarray:
-    """π of an arm as the scenario describes it: per link (m, m c, I + m c²), the base mass if
-    the base is free, then one viscous friction per coordinate (base x, y, then joints)."""
-    pi: list[float] = []
-    for l in arm["links"]:
-        m, c, i = l["mass_kg"], l["com_m"], l["inertia_kg_m2"]
-        pi += [m, m * c, i + m * c * c]
-    if arm["base"] == "free":
-        b = arm.get("base_friction_n_s_m", 0.0)
-        pi += [arm.get("base_mass_kg", 0.0), b, b]
-    pi += [l.get("friction_n_m_s", 0.0) for l in arm["links"]]
-    return np.asarray(pi)
+from .errors import NotRecorded
 
 
-def move_at(ref: dict, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """σ₁,d, σ̇₁,d, σ̈₁,d of a ``Move`` at times t, each (T, 3): the septic rest-to-rest law."""
-    t = np.asarray(t, dtype=float)
-    T = float(ref["duration_s"])
-    tau = np.clip((t - float(ref["t0_s"])) / T, 0.0, 1.0)
-    inside = (t > ref["t0_s"]) & (t < ref["t0_s"] + T)
-    s = tau ** 4 * (35 - 84 * tau + 70 * tau ** 2 - 20 * tau ** 3)
-    ds = np.where(inside, (140 * tau ** 3 - 420 * tau ** 4 + 420 * tau ** 5 - 140 * tau ** 6) / T, 0.0)
-    dds = np.where(inside, (420 * tau ** 2 - 1680 * tau ** 3 + 2100 * tau ** 4 - 840 * tau ** 5) / T ** 2, 0.0)
-    a, b = np.asarray(ref["from"], float), np.asarray(ref["to"], float)
-    d = b - a
-    return a + s[:, None] * d, ds[:, None] * d, dds[:, None] * d
+def _truth(res: Any, name: str) -> np.ndarray:
+    tr = getattr(res, "truth", {})
+    if name not in tr:
+        raise NotRecorded(f"the truth '{name}' was not recorded: add 'truth' to the scenario's record.channels")
+    return tr[name]
+
+
+def true_params(res: Any, robot: int) -> np.ndarray:
+    """π of robot ``robot``'s arm, as the core lays it out (``ArmModel::params``: per link m,
+    m c, I + m c²; the base mass and friction if the base is free; one viscous friction per
+    coordinate), from the run's truth."""
+    pi = _truth(res, "pi")[robot]
+    return pi[~np.isnan(pi)]
+
+
+def reference(res: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """σ_d, σ̇_d, σ̈_d of the run's reference move at every sample, each (T, 3), as the core
+    gave them to the robots (the septic rest-to-rest law, ``MoveSpec::at``)."""
+    return _truth(res, "ref_pos"), _truth(res, "ref_vel"), _truth(res, "ref_acc")
 
 
 def load_point(res: Any) -> np.ndarray:
@@ -73,7 +69,7 @@ def param_rel_err(res: Any, probe: str = "pi_hat") -> list[float]:
     """‖π̂_i − π_i‖ / ‖π_i‖ at the end, per robot (π̂ as the agent reports it)."""
     est = res.estimates[probe][-1]
     out = []
-    for i, r in enumerate(res.scenario["robots"]):
-        pi = true_params(r["arm"])
+    for i in range(res.n):
+        pi = true_params(res, i)
         out.append(float(np.linalg.norm(est[i, : len(pi)] - pi) / np.linalg.norm(pi)))
     return out

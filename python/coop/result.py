@@ -1,23 +1,10 @@
 """A run's result: numpy arrays with documented shapes, plus the scenario and metadata.
 
-Shapes (T samples, n robots):
-
-- ``t``: (T,) seconds
-- ``payload.pose``: (T, 3) x, y of the body-frame origin (geometric centre) and angle θ
-- ``payload.com``: (T, 2) centre of mass of payload plus robots
-- ``payload.twist``: (T, 3) velocity of that centre of mass and spin ω
-- ``robots.pos``, ``robots.force``, ``robots.vel``: (T, n, 2) attachment points, commanded
-  forces, measured velocities (world frame)
-- ``robots.alive``: (T, n) bool
-- ``estimates[name]``: (T, n, width) each agent's probe
-- ``network.series``: (T, n, 8) cumulative counters; ``network.totals``: (n, 8)
-
-Manipulators (robots with arms) add ``arms``, NaN past a robot's dof or links: ``arms.q``,
-``arms.qd`` (T, n, 5) true generalized coordinates and velocities (base x, y for a free base,
-then joint angles); ``arms.tau`` (T, n, 5) commanded generalized forces; ``arms.wrench`` (T, n, 3)
-the true wrench each end-effector applies on the load (f_x, f_y, moment about the grasp point);
-``arms.points`` (T, n, 4, 2) base, joints and tip. For them ``robots.pos`` is the tip,
-``robots.vel`` its true velocity and ``robots.force`` the wrench's force.
+Every recorded array is a column of the core's table (``coop_core::record::columns``, listed
+by :func:`record_columns` and in :class:`Result`'s help): ``res.<group>.<field>``, shaped
+(T samples, …). Beside them, ``res.estimates[name]`` is each agent's probe, (T, n, width), and
+``res.truth[name]`` the plant's value of what the algorithm estimates (channel ``truth``:
+(T, width), (T, n, width), or without T when constant), computed in the core.
 """
 
 from __future__ import annotations
@@ -30,12 +17,21 @@ from typing import Any
 
 import numpy as np
 
+from . import _coop
 from .errors import NotRecorded, ResultFormatError
 
-_ARRAYS = ("t", "payload_pose", "payload_com", "payload_twist", "robot_pos", "robot_force", "robot_vel",
-           "alive", "network", "net_totals", "state_bytes", "joint_q", "joint_qd", "joint_tau", "wrench",
-           "arm_points")
-_ARM_KEYS = {"q": "joint_q", "qd": "joint_qd", "tau": "joint_tau", "wrench": "wrench", "points": "arm_points"}
+
+def record_columns() -> list[dict]:
+    """The recorder's columns, in the core's order: ``key`` (the array's name in a saved
+    file), ``group`` and ``field`` (``res.<group>.<field>``), ``channel`` (``record.channels``
+    entry that records it; None: always), ``shape`` of one sample (``"n"``: the team's size),
+    ``dtype`` and ``doc`` (meaning, frame, unit)."""
+    return [dict(c) for c in _COLUMNS]
+
+
+_COLUMNS: tuple[dict, ...] = tuple(_coop.record_columns())
+#: What a result's data and a saved file hold besides the estimates and the truth.
+_ARRAYS = ("t", *(c["key"] for c in _COLUMNS), "net_totals", "state_bytes")
 
 
 
@@ -136,15 +132,18 @@ class Result:
         self.t: np.ndarray = data["t"]
         self.n: int = int(self._cheap("n"))
         self.estimates: dict[str, np.ndarray] = dict(data.get("estimates", {}))
-        pl = {k: data[f"payload_{k}"] for k in ("pose", "com", "twist") if f"payload_{k}" in data}
-        self.payload = _Channel(**pl)
-        rb = {k: data[f"robot_{k}"] for k in ("pos", "force", "vel") if f"robot_{k}" in data}
-        alive = data["alive"]
+        self.truth: dict[str, np.ndarray] = dict(data.get("truth", {}))
+        groups: dict[str, dict[str, np.ndarray]] = {"payload": {}, "robots": {}, "arms": {}, "network": {}}
+        for c in _COLUMNS:
+            if c["key"] in data:
+                groups.setdefault(c["group"], {})[c["field"]] = data[c["key"]]
+        alive = groups["robots"]["alive"]
         # The core's 0/1 bytes seen as booleans, without a copy.
-        rb["alive"] = alive.view(bool) if alive.dtype == np.uint8 else alive.astype(bool, copy=False)
-        self.robots = _Channel(**rb)
-        self.arms = _Channel(**{k: data[v] for k, v in _ARM_KEYS.items() if v in data})
-        self.network = NetworkStats(data["net_totals"], list(data["net_fields"]), data.get("network"),
+        groups["robots"]["alive"] = alive.view(bool) if alive.dtype == np.uint8 else alive.astype(bool, copy=False)
+        self.payload = _Channel(**groups["payload"])
+        self.robots = _Channel(**groups["robots"])
+        self.arms = _Channel(**groups["arms"])
+        self.network = NetworkStats(data["net_totals"], list(data["net_fields"]), groups["network"].get("series"),
                                     int(self._cheap("steps")), int(self._cheap("rounds_per_step")))
         self.state_bytes: np.ndarray = data["state_bytes"]
 
@@ -215,6 +214,8 @@ class Result:
         arrays = {k: self._data[k] for k in _ARRAYS if k in self._data}
         for name, a in self.estimates.items():
             arrays[f"estimate__{name}"] = a
+        for name, a in self.truth.items():
+            arrays[f"truth__{name}"] = a
         warnings = [{"code": w.code, "robots": list(w.robots), "text": str(w)} for w in self.warnings]
         extra = {"meta": self.meta, "warnings": warnings, "cancelled": self.cancelled,
                  "net_fields": list(self.network.fields), "format": "coop-result-1"}
@@ -267,6 +268,7 @@ def load(path: str | pathlib.Path) -> Result:
         try:
             data: dict[str, Any] = {k: z[k] for k in z.files if k in _ARRAYS}
             data["estimates"] = {k[len("estimate__"):]: z[k] for k in z.files if k.startswith("estimate__")}
+            data["truth"] = {k[len("truth__"):]: z[k] for k in z.files if k.startswith("truth__")}
         except (ValueError, OSError, zipfile.BadZipFile) as e:
             raise bad(f"an array cannot be read: {e}") from None
     data.update(meta=extra["meta"], warnings=extra["warnings"], cancelled=extra["cancelled"], net_fields=extra["net_fields"])
@@ -274,3 +276,14 @@ def load(path: str | pathlib.Path) -> Result:
         return Result(data)
     except (KeyError, TypeError, ValueError) as e:
         raise bad(f"its metadata is incomplete: {e!r}") from None
+
+
+def _columns_help() -> str:
+    def shape(c: dict) -> str:
+        return "(" + ", ".join(["T", *(str(d) for d in c["shape"])]) + ")"
+    rows = [f"- ``{c['group']}.{c['field']}`` {shape(c)} {c['dtype']}"
+            + (f" [channel ``{c['channel']}``]" if c["channel"] else "") + f": {c['doc']}" for c in _COLUMNS]
+    return "\n\nColumns (from the core's table; n robots, T samples):\n\n" + "\n".join(rows) + "\n"
+
+
+Result.__doc__ = (Result.__doc__ or "") + _columns_help()

@@ -133,8 +133,9 @@ def Box(center_m: Sequence[float], half_extents_m: Sequence[float], angle_rad: f
 
 def Record(every: int = 1, channels: Sequence[str] | None = None, max_bytes: int | None = None) -> dict:
     """What to keep: one sample every ``every`` steps, of ``channels`` (payload, robots,
-    forces, velocities, estimates, network; manipulators also joints, torques, wrenches, arms).
-    t = 0 and the last instant are always kept."""
+    forces, velocities, estimates, truth, network; manipulators also joints, torques, wrenches,
+    arms; the columns each records: :func:`coop.record_columns`). t = 0 and the last instant
+    are always kept. By default every channel but network."""
     d: dict[str, Any] = {"every": _whole("record.every", every)}
     if channels is not None:
         d["channels"] = _list("record.channels", channels)

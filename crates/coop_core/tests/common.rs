@@ -3,6 +3,7 @@
 
 use coop_core::algorithms::consensus::ConsensusSpec;
 use coop_core::plant::Shape;
+use coop_core::record::Col;
 use coop_core::record::Recording;
 use coop_core::scenario::*;
 
@@ -185,11 +186,11 @@ pub fn probe<'a>(r: &'a Recording, name: &str) -> (&'a [f64], usize) {
 /// h_i − (1/N) Σ_j h_j, with each wrist moment moved from the tip to the centre of mass.
 pub fn internal_wrench(r: &Recording, k: usize) -> Vec<[f64; 3]> {
     let n = r.n;
-    let c = [r.payload_com[2 * k], r.payload_com[2 * k + 1]];
+    let c = [r[Col::PayloadCom][2 * k], r[Col::PayloadCom][2 * k + 1]];
     let h: Vec<[f64; 3]> = (0..n)
         .map(|i| {
-            let w = &r.wrench[3 * (k * n + i)..3 * (k * n + i) + 3];
-            let p = &r.robot_pos[2 * (k * n + i)..2 * (k * n + i) + 2];
+            let w = &r[Col::Wrench][3 * (k * n + i)..3 * (k * n + i) + 3];
+            let p = &r[Col::RobotPos][2 * (k * n + i)..2 * (k * n + i) + 2];
             let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
             [w[0], w[1], w[2] + dx * w[1] - dy * w[0]]
         })

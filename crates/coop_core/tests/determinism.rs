@@ -9,18 +9,13 @@ fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
+/// Every recorded column, estimate and truth column, bit for bit.
 fn fingerprint(out: &coop_core::RunOutput) -> Vec<Vec<u64>> {
     let r = &out.recording;
-    let mut f = vec![
-        bits(&r.t_s),
-        bits(&r.payload_pose),
-        bits(&r.payload_twist),
-        bits(&r.robot_force),
-        bits(&r.robot_vel),
-    ];
-    f.extend([bits(&r.joint_q), bits(&r.joint_tau), bits(&r.wrench)]);
+    let mut f = vec![bits(&r.t_s)];
+    f.extend(r.columns().map(|(_, c)| c.bits()));
     f.extend(r.estimates.iter().map(|e| bits(&e.data)));
-    f.push(r.network.clone());
+    f.extend(r.truth.iter().map(|e| bits(&e.data)));
     f
 }
 

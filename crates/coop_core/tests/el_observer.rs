@@ -6,6 +6,7 @@
 mod common;
 
 use common::{internal_wrench, norm3, probe};
+use coop_core::record::Col;
 
 use coop_core::algorithms::el_observer::*;
 use coop_core::scenario::{AlgorithmSpec, GraphSpec, ScenarioSpec};
@@ -68,8 +69,8 @@ fn interaction_case_tracks_the_load_and_holds_the_squeeze() {
     let t = r.len();
     let last = t - 1;
     let goal = MOVE.at(20.0).pos;
-    let err = ((r.payload_com[2 * last] - goal[0]).powi(2)
-        + (r.payload_com[2 * last + 1] - goal[1]).powi(2))
+    let err = ((r[Col::PayloadCom][2 * last] - goal[0]).powi(2)
+        + (r[Col::PayloadCom][2 * last + 1] - goal[1]).powi(2))
     .sqrt();
     println!("centroid error at 20 s: {err:.2e} m");
     assert!(err < 1e-3, "centroid error {err}");
@@ -90,9 +91,9 @@ fn interaction_case_tracks_the_load_and_holds_the_squeeze() {
     // joints → ≈ 2 mm at the load point per robot reading).
     let (x_hat, w) = probe(r, "x_hat");
     let truth = [
-        r.payload_com[2 * last],
-        r.payload_com[2 * last + 1],
-        r.payload_pose[3 * last + 2],
+        r[Col::PayloadCom][2 * last],
+        r[Col::PayloadCom][2 * last + 1],
+        r[Col::PayloadPose][3 * last + 2],
     ];
     let mut sq = 0.0;
     for i in 0..n {

@@ -6,6 +6,7 @@ mod common;
 
 use coop_core::agent::Agent;
 use coop_core::algorithms::franchi::{FranchiAgent, FranchiMode, FranchiShared, FranchiSpec};
+use coop_core::record::Col;
 use coop_core::record::Recording;
 use coop_core::scenario::{AlgorithmSpec, GraphSpec, Plan, ScenarioSpec};
 use coop_core::sim::{RunOutput, Silent, agent_context, run, run_agents, run_plan};
@@ -30,14 +31,14 @@ fn errors_at(out: &RunOutput, k: usize) -> Errors {
     let n = rec.n;
     let pos = |i: usize| {
         [
-            rec.robot_pos[(k * n + i) * 2],
-            rec.robot_pos[(k * n + i) * 2 + 1],
+            rec[Col::RobotPos][(k * n + i) * 2],
+            rec[Col::RobotPos][(k * n + i) * 2 + 1],
         ]
     };
     let g = (0..n).fold([0.0, 0.0], |a, i| {
         [a[0] + pos(i)[0] / n as f64, a[1] + pos(i)[1] / n as f64]
     });
-    let com = &rec.payload_com[2 * k..2 * k + 2];
+    let com = &rec[Col::PayloadCom][2 * k..2 * k + 2];
     let s_true: f64 = (0..n)
         .map(|i| (pos(i)[0] - g[0]).powi(2) + (pos(i)[1] - g[1]).powi(2))
         .sum();
@@ -85,7 +86,7 @@ fn tracking_rms(out: &RunOutput, spec: &FranchiSpec, t0_s: f64) -> (f64, f64) {
     let k0 = sample_at(out, t0_s);
     let (mut v2, mut w2, mut c) = (0.0, 0.0, 0.0);
     for k in k0..rec.len() {
-        let tw = &rec.payload_twist[3 * k..3 * k + 3];
+        let tw = &rec[Col::PayloadTwist][3 * k..3 * k + 3];
         let vd = spec.control.v_des_m_s;
         v2 += (tw[0] - vd[0]).powi(2) + (tw[1] - vd[1]).powi(2);
         w2 += (tw[2] - spec.control.omega_des_rad_s).powi(2);
@@ -228,8 +229,8 @@ fn agents_are_built_from_their_own_config_only() {
     let by_runtime = run_plan(&plan, &mut Silent).unwrap();
     // Bit for bit (NaN ≠ NaN, so compare bit patterns).
     let bits = |r: &Recording| -> Vec<u64> {
-        let mut v: Vec<u64> = r.payload_pose.iter().map(|x| x.to_bits()).collect();
-        v.extend(r.robot_force.iter().map(|x| x.to_bits()));
+        let mut v: Vec<u64> = r[Col::PayloadPose].iter().map(|x| x.to_bits()).collect();
+        v.extend(r[Col::RobotForce].iter().map(|x| x.to_bits()));
         for e in &r.estimates {
             v.extend(e.data.iter().map(|x| x.to_bits()));
         }

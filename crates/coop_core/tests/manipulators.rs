@@ -4,6 +4,7 @@
 mod common;
 
 use coop_core::algorithms::consensus::ConsensusSpec;
+use coop_core::record::Col;
 use coop_core::scenario::AlgorithmSpec;
 use coop_core::sim::{Silent, run};
 
@@ -16,23 +17,23 @@ fn idle_arms_hold_the_load_still() {
     let out = run(s, &mut Silent).unwrap();
     let r = &out.recording;
     let (t, n) = (r.len(), 4);
-    for (k, v) in r.payload_pose.iter().enumerate() {
+    for (k, v) in r[Col::PayloadPose].iter().enumerate() {
         assert!(v.abs() < 1e-12, "pose component {k}: {v}");
     }
-    for (k, w) in r.wrench.iter().enumerate() {
+    for (k, w) in r[Col::Wrench].iter().enumerate() {
         assert!(w.abs() < 1e-9, "wrench component {k}: {w}");
     }
-    assert_eq!(r.joint_q.len(), t * n * coop_core::model::MAX_DOF);
-    assert_eq!(r.joint_qd.len(), t * n * coop_core::model::MAX_DOF);
-    assert_eq!(r.joint_tau.len(), t * n * coop_core::model::MAX_DOF);
-    assert_eq!(r.wrench.len(), t * n * 3);
+    assert_eq!(r[Col::JointQ].len(), t * n * coop_core::model::MAX_DOF);
+    assert_eq!(r[Col::JointQd].len(), t * n * coop_core::model::MAX_DOF);
+    assert_eq!(r[Col::JointTau].len(), t * n * coop_core::model::MAX_DOF);
+    assert_eq!(r[Col::Wrench].len(), t * n * 3);
     assert_eq!(
-        r.arm_points.len(),
+        r[Col::ArmPoints].len(),
         t * n * coop_core::record::ARM_POINTS * 2
     );
     // The tip (last outline point) sits on the grasp point: 0.2 m from the centre.
-    let tip =
-        &r.arm_points[2 * (coop_core::record::ARM_POINTS - 1)..2 * coop_core::record::ARM_POINTS];
+    let tip = &r[Col::ArmPoints]
+        [2 * (coop_core::record::ARM_POINTS - 1)..2 * coop_core::record::ARM_POINTS];
     assert!(
         (tip[0] - 0.2).abs() < 1e-9 && tip[1].abs() < 1e-9,
         "{tip:?}"

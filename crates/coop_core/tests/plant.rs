@@ -3,6 +3,7 @@
 mod common;
 
 use coop_core::plant::{Obstacle, Shape};
+use coop_core::record::Col;
 use coop_core::scenario::GraphSpec;
 use coop_core::sim::{Silent, run};
 
@@ -23,7 +24,7 @@ fn viscous_friction_decays_like_the_sampled_ode() {
     s.friction.viscous_n_s_per_m = 0.4;
     s.friction.viscous_n_m_s_per_rad = 0.05;
     let out = run(s, &mut Silent).unwrap();
-    let tw = &out.recording.payload_twist;
+    let tw = &out.recording[Col::PayloadTwist];
     for (k, w) in tw.chunks(3).enumerate() {
         // Force held over each step: v_{k+1} = v_k (1 − c dt / m).
         let v = 0.5 * (1.0 - 0.4 * 0.01 / 2.0f64).powi(k as i32);
@@ -40,7 +41,7 @@ fn coulomb_friction_stops_the_load() {
     let mut s = coasting([0.3, 0.0, 0.0], 2.0);
     s.friction.coulomb_n = 1.0;
     let out = run(s, &mut Silent).unwrap();
-    let tw = &out.recording.payload_twist;
+    let tw = &out.recording[Col::PayloadTwist];
     // Deceleration F/m = 0.5 m/s² exactly: v_k = 0.3 − 0.005 k, stopped for good at k = 60.
     for (k, w) in tw.chunks(3).enumerate() {
         let v = (0.3 - 0.005 * k as f64).max(0.0);
@@ -57,9 +58,7 @@ fn a_wall_stops_the_load() {
         thickness_m: 0.1,
     }];
     let out = run(s, &mut Silent).unwrap();
-    let max_x = out
-        .recording
-        .payload_pose
+    let max_x = out.recording[Col::PayloadPose]
         .chunks(3)
         .map(|p| p[0])
         .fold(f64::MIN, f64::max);
@@ -80,7 +79,7 @@ fn centre_of_mass_offset_and_density_are_honoured() {
     let out = run(s.clone(), &mut Silent).unwrap();
     let m_load = 3.0 * std::f64::consts::PI * 0.25;
     assert!((out.total_mass_kg - (m_load + 1.0)).abs() < 1e-12);
-    let com = &out.recording.payload_com[..2];
+    let com = &out.recording[Col::PayloadCom][..2];
     let expected = [
         (m_load * 0.1 + 0.5 * s.robots[0].attach_m[0] + 0.5 * s.robots[1].attach_m[0])
             / (m_load + 1.0),
@@ -110,7 +109,11 @@ fn polygon_and_box_payloads_run() {
         s.payload.shape = shape;
         s.payload.inertia_kg_m2 = None;
         let out = run(s, &mut Silent).unwrap();
-        assert!(out.recording.payload_twist.iter().all(|v| v.is_finite()));
-        assert!(out.recording.payload_twist[out.recording.payload_twist.len() - 3] > 0.0);
+        assert!(
+            out.recording[Col::PayloadTwist]
+                .iter()
+                .all(|v| v.is_finite())
+        );
+        assert!(out.recording[Col::PayloadTwist][out.recording[Col::PayloadTwist].len() - 3] > 0.0);
     }
 }

@@ -9,6 +9,7 @@
 mod common;
 
 use common::{internal_wrench, norm3, probe};
+use coop_core::record::Col;
 
 use coop_core::algorithms::el_observer::MoveSpec;
 use coop_core::algorithms::predictive_adaptive::*;
@@ -66,7 +67,7 @@ fn row<'a>(r: &'a Recording, name: &str, k: usize, i: usize) -> &'a [f64] {
 /// Distance of the load's origin from the reference at sample k.
 fn tracking_error(r: &Recording, m: &MoveSpec, k: usize) -> f64 {
     let g = m.at(r.t_s[k]).pos;
-    (r.payload_pose[3 * k] - g[0]).hypot(r.payload_pose[3 * k + 1] - g[1])
+    (r[Col::PayloadPose][3 * k] - g[0]).hypot(r[Col::PayloadPose][3 * k + 1] - g[1])
 }
 
 /// The task with the stated noise: final tracking error under 1 mm, each robot's
@@ -205,7 +206,7 @@ fn exact_models_without_noise_track_a_turning_load() {
             ep1 = ep1.max(row(r, "e_p1", k, i)[0]);
         }
     }
-    let phi_err = (r.payload_pose[3 * (t - 1) + 2] - 1.0).abs();
+    let phi_err = (r[Col::PayloadPose][3 * (t - 1) + 2] - 1.0).abs();
     println!(
         "peak tracking error {peak:.2e} m, final angle error {phi_err:.2e} rad, max ‖e_p1‖ {ep1:.2e}, max ‖e_p2‖ {ep2:.2e}"
     );
@@ -359,6 +360,7 @@ fn robots_hold_still_when_the_coordinator_falls_silent() {
     // The load does not run away: its speed at the end stays that of a few held steps.
     let r = &out.recording;
     let last = r.len() - 1;
-    let v = (r.payload_twist[3 * last].powi(2) + r.payload_twist[3 * last + 1].powi(2)).sqrt();
+    let v = (r[Col::PayloadTwist][3 * last].powi(2) + r[Col::PayloadTwist][3 * last + 1].powi(2))
+        .sqrt();
     assert!(v < 0.05, "load speed {v} m/s after the crash");
 }

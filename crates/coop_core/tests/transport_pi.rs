@@ -3,6 +3,7 @@
 mod common;
 
 use coop_core::algorithms::transport_pi::{BermanGeometry, analyze};
+use coop_core::record::Col;
 use coop_core::sim::{Silent, run};
 
 fn geometry(s: &coop_core::ScenarioSpec) -> BermanGeometry {
@@ -20,7 +21,7 @@ fn geometry(s: &coop_core::ScenarioSpec) -> BermanGeometry {
 
 /// V = ½ m (s_x² + s_y²) + ½ I ω², eq. (9), from the recording.
 fn lyapunov(out: &coop_core::RunOutput, m: f64, i: f64) -> Vec<f64> {
-    let tw = &out.recording.payload_twist;
+    let tw = &out.recording[Col::PayloadTwist];
     tw.chunks(3)
         .map(|w| 0.5 * m * ((w[0] - 0.1).powi(2) + w[1].powi(2)) + 0.5 * i * w[2].powi(2))
         .collect()
@@ -99,7 +100,7 @@ fn pi_removes_the_drift() {
         200.0,
     );
     let out = run(s, &mut Silent).unwrap();
-    let com = &out.recording.payload_com;
+    let com = &out.recording[Col::PayloadCom];
     let y0 = com[1];
     let drift: Vec<f64> = com.chunks(2).map(|c| (c[1] - y0).abs()).collect();
     let max = drift.iter().copied().fold(0.0, f64::max);

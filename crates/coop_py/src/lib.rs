@@ -137,6 +137,7 @@ fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_THREADS", coop_core::scenario::MAX_THREADS)?;
     m.add_class::<results::RunMeta>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(results::record_columns, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(workloads::workload_names, m)?)?;
     m.add_function(wrap_pyfunction!(workloads::workload_info, m)?)?;

@@ -2,74 +2,44 @@
 //! in Rust ([`RunMeta`]) until Python asks for it.
 
 use coop_core::net::NetCounters;
+use coop_core::record::{COLUMNS, ColumnData};
 use coop_core::scenario::Plan;
 use coop_core::sim::RunOutput;
 use numpy::{IntoPyArray, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 
 fn arr<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
     Ok(v.into_pyarray(py).reshape(shape.to_vec())?.into_any())
 }
 
 pub fn to_python<'py>(py: Python<'py>, plan: Plan, out: RunOutput) -> PyResult<Bound<'py, PyAny>> {
-    let r = out.recording;
+    let mut r = out.recording;
     let (t, n) = (r.t_s.len(), r.n);
     let d = PyDict::new(py);
-    let has = |c| r.channels.contains(&c);
-    use coop_core::scenario::Channel as C;
-    let (payload, robots, forces, vels, network) = (
-        has(C::Payload),
-        has(C::Robots),
-        has(C::Forces),
-        has(C::Velocities),
-        has(C::Network),
-    );
-    d.set_item("t", r.t_s.into_pyarray(py))?;
-    if payload {
-        d.set_item("payload_pose", arr(py, r.payload_pose, &[t, 3])?)?;
-        d.set_item("payload_com", arr(py, r.payload_com, &[t, 2])?)?;
-        d.set_item("payload_twist", arr(py, r.payload_twist, &[t, 3])?)?;
+    let (estimates, truth) = r.take_series();
+    d.set_item("t", std::mem::take(&mut r.t_s).into_pyarray(py))?;
+    // Every recorded column under its key, shaped (T, dims…): the table in `record::columns`.
+    for (def, data) in r.into_columns() {
+        let mut shape = vec![t];
+        shape.extend(def.sample_shape(n));
+        let a = match data {
+            ColumnData::F64(v) => v.into_pyarray(py).reshape(shape)?.into_any(),
+            ColumnData::U8(v) => v.into_pyarray(py).reshape(shape)?.into_any(),
+            ColumnData::U64(v) => v.into_pyarray(py).reshape(shape)?.into_any(),
+        };
+        d.set_item(def.key, a)?;
     }
-    if robots {
-        d.set_item("robot_pos", arr(py, r.robot_pos, &[t, n, 2])?)?;
-    }
-    if forces {
-        d.set_item("robot_force", arr(py, r.robot_force, &[t, n, 2])?)?;
-    }
-    if vels {
-        d.set_item("robot_vel", arr(py, r.robot_vel, &[t, n, 2])?)?;
-    }
-    // Manipulator channels: present only when the robots have arms.
-    if plan.arms.is_some() {
-        use coop_core::model::MAX_DOF;
-        if has(C::Joints) {
-            d.set_item("joint_q", arr(py, r.joint_q, &[t, n, MAX_DOF])?)?;
-            d.set_item("joint_qd", arr(py, r.joint_qd, &[t, n, MAX_DOF])?)?;
-        }
-        if has(C::Torques) {
-            d.set_item("joint_tau", arr(py, r.joint_tau, &[t, n, MAX_DOF])?)?;
-        }
-        if has(C::Wrenches) {
-            d.set_item("wrench", arr(py, r.wrench, &[t, n, 3])?)?;
-        }
-        if has(C::Arms) {
-            let k = coop_core::record::ARM_POINTS;
-            d.set_item("arm_points", arr(py, r.arm_points, &[t, n, k, 2])?)?;
-        }
-    }
-    d.set_item("alive", r.alive.into_pyarray(py).reshape(vec![t, n])?)?;
     let est = PyDict::new(py);
-    for e in r.estimates {
+    for e in estimates {
         est.set_item(e.name, arr(py, e.data, &[t, n, e.width])?)?;
     }
     d.set_item("estimates", est)?;
-    if network {
-        d.set_item(
-            "network",
-            r.network.into_pyarray(py).reshape(vec![t, n, 8])?,
-        )?;
+    let tru = PyDict::new(py);
+    for s in truth {
+        tru.set_item(s.column.name, arr(py, s.data, &s.column.shape(t, n))?)?;
     }
+    d.set_item("truth", tru)?;
     let totals: Vec<u64> = out
         .net_totals
         .iter()
@@ -159,4 +129,37 @@ impl RunMeta {
             self.steps
         )
     }
+}
+
+/// The recorder's column table, for `coop.Result` and the docs: one dict per column (key,
+/// group, field, channel, sample shape with "n" for the team's size, dtype, doc).
+#[pyfunction]
+pub fn record_columns<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    COLUMNS
+        .iter()
+        .map(|c| {
+            let d = PyDict::new(py);
+            d.set_item("key", c.key)?;
+            d.set_item("group", c.group)?;
+            d.set_item("field", c.field)?;
+            let channel = c.channel.map(|ch| {
+                serde_json::to_value(ch)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_owned))
+                    .unwrap_or_default()
+            });
+            d.set_item("channel", channel)?;
+            let dims = PyList::empty(py);
+            for dim in c.dims {
+                match dim {
+                    coop_core::record::Dim::Robots => dims.append("n")?,
+                    coop_core::record::Dim::Fixed(w) => dims.append(*w)?,
+                }
+            }
+            d.set_item("shape", dims)?;
+            d.set_item("dtype", c.dtype.numpy())?;
+            d.set_item("doc", c.doc)?;
+            Ok(d)
+        })
+        .collect()
 }

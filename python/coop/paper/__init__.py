@@ -6,6 +6,9 @@ the registry, so a new algorithm's paper appears here without an edit."""
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.machinery
+import importlib.util
 import sys
 from types import ModuleType
 
@@ -28,3 +31,24 @@ def __getattr__(name: str) -> ModuleType:
 
 def __dir__() -> list[str]:
     return sorted(_modules())
+
+
+class _PaperFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Lets ``import coop.paper.franchi`` work as ``from coop.paper import franchi`` does: the
+    name is an alias of the module in the algorithm's folder, imported the first time."""
+
+    def find_spec(self, fullname: str, path: object = None, target: object = None) -> importlib.machinery.ModuleSpec | None:
+        head, _, name = fullname.rpartition(".")
+        if head != __name__ or name not in _modules():
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
+        return __getattr__(spec.name.rpartition(".")[2])
+
+    def exec_module(self, module: ModuleType) -> None:
+        pass  # the aliased module ran when it was imported
+
+
+if not any(isinstance(f, _PaperFinder) for f in sys.meta_path):
+    sys.meta_path.append(_PaperFinder())

@@ -1,8 +1,11 @@
 //! What the manipulator algorithms' sections share: the reference move, the desired internal
 //! wrenches, the model error and the object model, each checked once.
 
+use crate::algorithms::Setup;
 use crate::algorithms::el_observer::MoveSpec;
 use crate::check::{Checked, err, finite, finite_all, non_negative, positive};
+use crate::model::MAX_PARAMS;
+use crate::record::{TruthColumn, TruthSource, WorldTruth};
 
 /// A manipulator algorithm's `reference` move.
 pub(crate) fn validate_move(r: &MoveSpec) -> Checked {
@@ -63,4 +66,49 @@ pub(crate) fn validate_object_model(mass_kg: Option<f64>, inertia_kg_m2: Option<
         positive("algorithm.object_inertia_kg_m2", i)?;
     }
     Ok(())
+}
+
+/// The manipulator algorithms' truth columns: each arm's π as [`crate::model::ArmModel::params`]
+/// lays it out (NaN past the arm's count), the truth of `pi_hat`; and the reference σ_d(t),
+/// σ̇_d, σ̈_d of the `reference` move at each sample, as the robots are given it.
+pub(crate) const TRUTH: &[TruthColumn] = &[
+    TruthColumn::per_robot("pi", MAX_PARAMS).constant(),
+    TruthColumn::team("ref_pos", 3),
+    TruthColumn::team("ref_vel", 3),
+    TruthColumn::team("ref_acc", 3),
+];
+
+/// Computes [`TRUTH`] for a team of arms and its reference move.
+pub(crate) struct ManipulatorTruth {
+    pi: Vec<f64>,
+    reference: MoveSpec,
+}
+
+impl ManipulatorTruth {
+    pub(crate) fn new(setup: &Setup<'_>, reference: &MoveSpec) -> Self {
+        let arms = setup.arms.unwrap_or(&[]);
+        let mut pi = vec![f64::NAN; arms.len() * MAX_PARAMS];
+        for (row, m) in pi.chunks_exact_mut(MAX_PARAMS).zip(arms) {
+            m.arm.params_into(&mut row[..m.arm.n_params()]);
+        }
+        Self {
+            pi,
+            reference: *reference,
+        }
+    }
+}
+
+impl TruthSource for ManipulatorTruth {
+    fn sample(&mut self, w: &WorldTruth<'_>, first: bool, out: &mut [Vec<f64>]) {
+        let [pi, pos, vel, acc] = out else {
+            unreachable!("one vector per column")
+        };
+        if first {
+            pi.extend_from_slice(&self.pi);
+        }
+        let r = self.reference.at(w.t_s);
+        pos.extend(r.pos);
+        vel.extend(r.vel);
+        acc.extend(r.acc);
+    }
 }

@@ -11,6 +11,7 @@ use crate::graph::CommGraph;
 use crate::net::ChannelModel;
 use crate::plant::manipulator::ManipulatorMount;
 use crate::plant::{Friction, RobotMount};
+use crate::record::{TruthColumn, TruthSource};
 pub use crate::sim::{Launch, Launched};
 use crate::warning::Warning;
 use nalgebra::Vector2;
@@ -201,6 +202,18 @@ pub trait Algorithm: Send + Sync {
 
     /// The probes a team of `n` reports (the recorder's `estimates` columns).
     fn probes(&self, n: usize) -> Vec<ProbeSpec>;
+
+    /// The truth beside the estimates (record channel `truth`): the columns, each named as
+    /// the probe it is the truth of…
+    fn truth_columns(&self) -> &'static [TruthColumn] {
+        &[]
+    }
+
+    /// …and what computes them from the world at each sample (never shown to an agent).
+    /// `None` when the algorithm has no truth columns.
+    fn truth(&self, _setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
+        None
+    }
 
     /// What one robot costs in memory.
     fn footprint(&self, setup: &Setup<'_>) -> Footprint;

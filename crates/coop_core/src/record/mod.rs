@@ -1,6 +1,8 @@
-//! The columnar recorder: flat `Vec<f64>` columns, one row per sample, handed to numpy without
-//! a copy. Which channels and how often are the user's choice ([`RecordSpec`]); t = 0 and the
-//! final instant are always kept, and validation refuses a recording that would not fit.
+//! The columnar recorder: a table of named columns ([`columns::COLUMNS`]), each a flat vector
+//! with one row per sample, handed to numpy without a copy; beside them each agent's probes
+//! (`estimates`) and the algorithm's truth columns ([`truth`]). Which channels and how often
+//! are the user's choice ([`RecordSpec`]); t = 0 and the final instant are always kept, and
+//! validation refuses a recording that would not fit.
 //!
 //! Sample k holds, at time t_k: the payload's state, each robot's attachment point, the
 //! velocity it measured (for manipulators: the tool's true velocity), the force it commanded
@@ -8,11 +10,19 @@
 //! and its cumulative traffic counters; for manipulators also joint states, commanded
 //! torques, wrist wrenches and arm outlines.
 
+pub mod columns;
+mod spec;
+pub mod truth;
+
+pub use columns::{ARM_POINTS, COLUMNS, Col, ColumnDef, Dim, Dtype};
+pub use spec::{Channel, RecordSpec, RecordingSize, Shape};
+pub use truth::{TruthColumn, TruthSeries, TruthSource, WorldTruth};
+
 use crate::agent::ProbeSpec;
 use crate::net::NetCounters;
 use crate::plant::BodySnapshot;
-use crate::scenario::{Channel, RecordSpec};
 use nalgebra::Vector2;
+use std::ops::Index;
 
 /// One named estimate of every robot over time: `data` is (T, n, width), row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,64 +32,93 @@ pub struct EstimateSeries {
     pub data: Vec<f64>,
 }
 
+/// One column's values, row-major (T, dims…).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColumnData {
+    F64(Vec<f64>),
+    U8(Vec<u8>),
+    U64(Vec<u64>),
+}
+
+impl ColumnData {
+    /// Every value's bits, for comparisons that must be exact (NaN included).
+    #[must_use]
+    pub fn bits(&self) -> Vec<u64> {
+        match self {
+            Self::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
+            Self::U8(v) => v.iter().map(|&x| u64::from(x)).collect(),
+            Self::U64(v) => v.clone(),
+        }
+    }
+
+    fn of(d: Dtype) -> Self {
+        match d {
+            Dtype::F64 => Self::F64(Vec::new()),
+            Dtype::U8 => Self::U8(Vec::new()),
+            Dtype::U64 => Self::U64(Vec::new()),
+        }
+    }
+
+    fn f64s(&mut self) -> &mut Vec<f64> {
+        match self {
+            Self::F64(v) => v,
+            _ => unreachable!("an f64 column"),
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Recording {
     pub n: usize,
-    pub channels: Vec<Channel>,
     /// (T,)
     pub t_s: Vec<f64>,
-    /// (T, 3): x, y of the body-frame origin (geometric centre) and angle θ.
-    pub payload_pose: Vec<f64>,
-    /// (T, 2): centre of mass of payload plus robots.
-    pub payload_com: Vec<f64>,
-    /// (T, 3): velocity of that centre of mass and spin ω.
-    pub payload_twist: Vec<f64>,
-    /// (T, n, 2)
-    pub robot_pos: Vec<f64>,
-    /// (T, n, 2)
-    pub robot_force: Vec<f64>,
-    /// (T, n, 2)
-    pub robot_vel: Vec<f64>,
-    /// (T, n): 1 while the robot runs, 0 after it crashed.
-    pub alive: Vec<u8>,
+    /// One entry per [`COLUMNS`] row, in its order; `None` where the column is not recorded.
+    columns: Vec<Option<ColumnData>>,
     pub estimates: Vec<EstimateSeries>,
-    /// (T, n, 8) in the order of [`NetCounters::FIELDS`].
-    pub network: Vec<u64>,
-    /// Manipulators only, (T, n, MAX_DOF) each, NaN past a robot's dof: true q and q̇.
-    pub joint_q: Vec<f64>,
-    pub joint_qd: Vec<f64>,
-    /// (T, n, MAX_DOF): the generalized force each robot commanded over [t_k, t_k + dt).
-    pub joint_tau: Vec<f64>,
-    /// (T, n, 3): the true wrist wrench each end-effector applied on the load over the step
-    /// before t_k (world frame; moment about the grasp point).
-    pub wrench: Vec<f64>,
-    /// (T, n, ARM_POINTS, 2): base, further joints and tip in the world, NaN past the tip.
-    pub arm_points: Vec<f64>,
+    pub truth: Vec<TruthSeries>,
 }
 
-/// Points per arm outline in [`Recording::arm_points`]: the base (joint 1), joints 2…3, tip.
-pub const ARM_POINTS: usize = crate::model::MAX_LINKS + 1;
-
 impl Recording {
+    /// An empty recording of the columns `spec` asks for (manipulators' columns only when
+    /// the robots have arms) and of the agents' `probes`.
     #[must_use]
-    pub fn new(n: usize, spec: &RecordSpec, probes: &[ProbeSpec]) -> Self {
+    pub fn new(n: usize, spec: &RecordSpec, arms: bool, probes: &[ProbeSpec]) -> Self {
+        let estimates = if spec.has(Channel::Estimates) {
+            probes
+                .iter()
+                .map(|p| EstimateSeries {
+                    name: p.name.to_string(),
+                    width: p.width,
+                    data: Vec::new(),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Self {
             n,
-            channels: spec.channels.clone(),
-            estimates: if spec.channels.contains(&Channel::Estimates) {
-                probes
-                    .iter()
-                    .map(|p| EstimateSeries {
-                        name: p.name.to_string(),
-                        width: p.width,
-                        data: Vec::new(),
-                    })
-                    .collect()
-            } else {
-                Vec::new()
-            },
-            ..Self::default()
+            t_s: Vec::new(),
+            columns: COLUMNS
+                .iter()
+                .map(|c| {
+                    c.recorded(&spec.channels, arms)
+                        .then(|| ColumnData::of(c.dtype))
+                })
+                .collect(),
+            estimates,
+            truth: Vec::new(),
         }
+    }
+
+    /// Adds the algorithm's truth columns (before the first sample).
+    pub fn with_truth(&mut self, columns: &[TruthColumn]) {
+        self.truth = columns
+            .iter()
+            .map(|&column| TruthSeries {
+                column,
+                data: Vec::new(),
+            })
+            .collect();
     }
 
     #[must_use]
@@ -92,14 +131,69 @@ impl Recording {
         self.t_s.is_empty()
     }
 
-    fn has(&self, c: Channel) -> bool {
-        self.channels.contains(&c)
+    /// A column's data, if it was recorded.
+    #[must_use]
+    pub fn column(&self, c: Col) -> Option<&ColumnData> {
+        self.columns.get(c as usize).and_then(Option::as_ref)
+    }
+
+    /// Every recorded column with its definition, in table order.
+    pub fn columns(&self) -> impl Iterator<Item = (&'static ColumnDef, &ColumnData)> {
+        COLUMNS
+            .iter()
+            .zip(&self.columns)
+            .filter_map(|(d, c)| c.as_ref().map(|c| (d, c)))
+    }
+
+    /// Every recorded column with its definition, in table order (moved out: for the binding).
+    pub fn into_columns(self) -> impl Iterator<Item = (&'static ColumnDef, ColumnData)> {
+        COLUMNS
+            .iter()
+            .zip(self.columns)
+            .filter_map(|(d, c)| c.map(|c| (d, c)))
+    }
+
+    /// Splits off the estimates and the truth, leaving the columns.
+    pub fn take_series(&mut self) -> (Vec<EstimateSeries>, Vec<TruthSeries>) {
+        (
+            std::mem::take(&mut self.estimates),
+            std::mem::take(&mut self.truth),
+        )
+    }
+
+    /// The liveness column, (T, n) of 0/1.
+    #[must_use]
+    pub fn alive(&self) -> &[u8] {
+        match self.column(Col::Alive) {
+            Some(ColumnData::U8(v)) => v,
+            _ => &[],
+        }
+    }
+
+    /// The traffic counters, (T, n, 8), empty unless `network` was recorded.
+    #[must_use]
+    pub fn network(&self) -> &[u64] {
+        match self.column(Col::Network) {
+            Some(ColumnData::U64(v)) => v,
+            _ => &[],
+        }
+    }
+
+    /// Appends to an f64 column, if it is recorded.
+    fn extend(&mut self, c: Col, values: impl IntoIterator<Item = f64>) {
+        if let Some(col) = self.columns[c as usize].as_mut() {
+            col.f64s().extend(values);
+        }
+    }
+
+    fn records(&self, c: Col) -> bool {
+        self.columns[c as usize].is_some()
     }
 
     /// Appends one sample's time, liveness, probes and counters. `probe_row` is every robot's
     /// probes, (n, total width), NaN for crashed robots. The world then appends its own
-    /// channels ([`Recording::push_payload`], [`Recording::push_robots`],
-    /// [`Recording::push_arms`]).
+    /// columns ([`Recording::push_payload`], [`Recording::push_robots`],
+    /// [`Recording::push_arms`]) and the algorithm its truth ([`Recording::push_truth`]).
     pub fn push(
         &mut self,
         t_s: f64,
@@ -108,7 +202,9 @@ impl Recording {
         counters: impl Fn(usize) -> NetCounters,
     ) {
         self.t_s.push(t_s);
-        self.alive.extend(alive.iter().map(|&a| u8::from(a)));
+        if let Some(ColumnData::U8(v)) = self.columns[Col::Alive as usize].as_mut() {
+            v.extend(alive.iter().map(|&a| u8::from(a)));
+        }
         if !self.estimates.is_empty() {
             let total: usize = self.estimates.iter().map(|e| e.width).sum();
             for i in 0..self.n {
@@ -120,29 +216,32 @@ impl Recording {
                 }
             }
         }
-        if self.has(Channel::Network) {
+        if let Some(ColumnData::U64(v)) = self.columns[Col::Network as usize].as_mut() {
             for i in 0..self.n {
-                self.network.extend(counters(i).to_array());
+                v.extend(counters(i).to_array());
             }
         }
     }
 
     /// The payload's pose, centre of mass and twist.
     pub fn push_payload(&mut self, snap: &BodySnapshot) {
-        if self.has(Channel::Payload) {
-            self.payload_pose.extend([
+        self.extend(
+            Col::PayloadPose,
+            [
                 snap.origin_in_world.x,
                 snap.origin_in_world.y,
                 snap.angle_rad,
-            ]);
-            self.payload_com
-                .extend([snap.com_in_world.x, snap.com_in_world.y]);
-            self.payload_twist.extend([
+            ],
+        );
+        self.extend(Col::PayloadCom, [snap.com_in_world.x, snap.com_in_world.y]);
+        self.extend(
+            Col::PayloadTwist,
+            [
                 snap.v_com_in_world.x,
                 snap.v_com_in_world.y,
                 snap.omega_rad_s,
-            ]);
-        }
+            ],
+        );
     }
 
     /// Each robot's point on the load, the velocity recorded for it and its force on the load.
@@ -152,35 +251,64 @@ impl Recording {
         vels: &[Vector2<f64>],
         forces: &[Vector2<f64>],
     ) {
-        let flat = |out: &mut Vec<f64>, vs: &[Vector2<f64>]| {
-            out.extend(vs.iter().flat_map(|v| [v.x, v.y]))
-        };
-        if self.has(Channel::Robots) {
-            flat(&mut self.robot_pos, points_in_world);
-        }
-        if self.has(Channel::Forces) {
-            flat(&mut self.robot_force, forces);
-        }
-        if self.has(Channel::Velocities) {
-            flat(&mut self.robot_vel, vels);
+        for (c, vs) in [
+            (Col::RobotPos, points_in_world),
+            (Col::RobotForce, forces),
+            (Col::RobotVel, vels),
+        ] {
+            if self.records(c) {
+                self.extend(c, vs.iter().flat_map(|v| [v.x, v.y]));
+            }
         }
     }
 
     /// Manipulators' joint states, torques, wrist wrenches and arm outlines of one sample,
     /// each robot's row padded with NaN past its dof / its links.
     pub fn push_arms(&mut self, arms: &ArmSample<'_>) {
-        if self.has(Channel::Joints) {
-            self.joint_q.extend_from_slice(arms.q);
-            self.joint_qd.extend_from_slice(arms.qd);
+        for (c, v) in [
+            (Col::JointQ, arms.q),
+            (Col::JointQd, arms.qd),
+            (Col::JointTau, arms.tau),
+            (Col::Wrench, arms.wrench),
+            (Col::ArmPoints, arms.points),
+        ] {
+            self.extend(c, v.iter().copied());
         }
-        if self.has(Channel::Torques) {
-            self.joint_tau.extend_from_slice(arms.tau);
+    }
+
+    /// The algorithm's truth of one sample.
+    pub fn push_truth(&mut self, source: &mut dyn TruthSource, world: &WorldTruth<'_>) {
+        if self.truth.is_empty() {
+            return;
         }
-        if self.has(Channel::Wrenches) {
-            self.wrench.extend_from_slice(arms.wrench);
+        let first = self.t_s.len() == 1;
+        let mut out: Vec<Vec<f64>> = self
+            .truth
+            .iter_mut()
+            .map(|s| std::mem::take(&mut s.data))
+            .collect();
+        source.sample(world, first, &mut out);
+        for (s, d) in self.truth.iter_mut().zip(out) {
+            debug_assert_eq!(
+                d.len(),
+                s.column.len(self.n) * if s.column.constant { 1 } else { self.t_s.len() },
+                "truth column {} of the wrong length",
+                s.column.name
+            );
+            s.data = d;
         }
-        if self.has(Channel::Arms) {
-            self.arm_points.extend_from_slice(arms.points);
+    }
+}
+
+/// An f64 column by its name in the table: `rec[Col::PayloadTwist]`; empty when not recorded.
+impl Index<Col> for Recording {
+    type Output = [f64];
+
+    fn index(&self, c: Col) -> &[f64] {
+        match self.column(c) {
+            Some(ColumnData::F64(v)) => v,
+            Some(_) => panic!("{} is not an f64 column", c.def().key),
+            None => &[],
         }
     }
 }

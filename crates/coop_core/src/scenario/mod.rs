@@ -13,4 +13,4 @@ mod validate;
 pub use parse::{from_json_str, from_toml_str, from_value};
 pub use plan::Plan;
 pub use spec::*;
-pub use validate::{recording_bytes, validate};
+pub use validate::{recording_size, validate};

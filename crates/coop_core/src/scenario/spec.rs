@@ -8,6 +8,7 @@ use crate::graph::CommGraph;
 use crate::net::ChannelModel;
 use crate::plant::manipulator::GraspSpec;
 use crate::plant::{Friction, Obstacle, Shape};
+pub use crate::record::{Channel, RecordSpec};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -232,86 +233,6 @@ pub struct InitialSpec {
     pub pose: [f64; 3],
     /// Velocity of the system's centre of mass (m/s) and spin (rad/s).
     pub twist: [f64; 3],
-}
-
-/// What the recorder keeps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Channel {
-    /// Pose, centre of mass and twist of the payload: (T, 3), (T, 2), (T, 3).
-    Payload,
-    /// Attachment points in the world: (T, n, 2).
-    Robots,
-    /// Applied forces: (T, n, 2).
-    Forces,
-    /// Measured contact-point velocities: (T, n, 2).
-    Velocities,
-    /// Every probe of every agent: (T, n, width).
-    Estimates,
-    /// Cumulative per-robot traffic counters: (T, n, 8).
-    Network,
-    /// Manipulators: true joint positions and velocities, (T, n, 5) each.
-    Joints,
-    /// Manipulators: commanded generalized forces, (T, n, 5).
-    Torques,
-    /// Manipulators: true wrist wrenches on the load, (T, n, 3).
-    Wrenches,
-    /// Manipulators: base, joints and tip of every arm, (T, n, 4, 2).
-    Arms,
-}
-
-impl Channel {
-    pub const ALL: [Channel; 10] = [
-        Channel::Payload,
-        Channel::Robots,
-        Channel::Forces,
-        Channel::Velocities,
-        Channel::Estimates,
-        Channel::Network,
-        Channel::Joints,
-        Channel::Torques,
-        Channel::Wrenches,
-        Channel::Arms,
-    ];
-
-    /// Whether a channel belongs to manipulators only (empty for force robots).
-    #[must_use]
-    pub fn arms_only(self) -> bool {
-        matches!(
-            self,
-            Channel::Joints | Channel::Torques | Channel::Wrenches | Channel::Arms
-        )
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RecordSpec {
-    /// Keep one sample every `every` steps (t = 0 is always kept).
-    pub every: u32,
-    pub channels: Vec<Channel>,
-    /// Refuse to run when the recording would exceed this many bytes.
-    pub max_bytes: u64,
-}
-
-impl Default for RecordSpec {
-    fn default() -> Self {
-        Self {
-            every: 1,
-            channels: vec![
-                Channel::Payload,
-                Channel::Robots,
-                Channel::Forces,
-                Channel::Velocities,
-                Channel::Estimates,
-                Channel::Joints,
-                Channel::Torques,
-                Channel::Wrenches,
-                Channel::Arms,
-            ],
-            max_bytes: 4 << 30,
-        }
-    }
 }
 
 /// The most worker threads a run (or a batch) may ask for. A fixed number rather than a multiple

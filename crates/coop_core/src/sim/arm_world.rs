@@ -36,6 +36,8 @@ struct Scratch {
     tips: Vec<Vector2<f64>>,
     tip_vels: Vec<Vector2<f64>>,
     forces: Vec<Vector2<f64>>,
+    /// The load as last recorded.
+    load: Option<BodySnapshot>,
 }
 
 impl ArmWorld {
@@ -127,13 +129,15 @@ impl World for ArmWorld {
             s.tip_vels.push(self.plant.tip_velocity(i));
         }
         let l = self.plant.load();
-        rec.push_payload(&BodySnapshot {
+        let load = BodySnapshot {
             origin_in_world: Vector2::new(l.pose[0], l.pose[1]),
             angle_rad: l.pose[2],
             com_in_world: l.com_in_world,
             v_com_in_world: Vector2::new(l.twist[0], l.twist[1]),
             omega_rad_s: l.twist[2],
-        });
+        };
+        rec.push_payload(&load);
+        s.load = Some(load);
         rec.push_robots(&s.tips, &s.tip_vels, &s.forces);
         rec.push_arms(&ArmSample {
             q: &s.q,
@@ -142,6 +146,11 @@ impl World for ArmWorld {
             wrench: &s.wrench,
             points: &s.points,
         });
+    }
+
+    fn recorded_state(&self) -> (&BodySnapshot, &[Vector2<f64>]) {
+        let load = self.scratch.load.as_ref().expect("recorded before");
+        (load, &self.scratch.tips)
     }
 
     fn step(&mut self, io: &Io) {

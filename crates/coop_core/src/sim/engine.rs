@@ -15,7 +15,7 @@ use super::{Progress, RunOutput};
 use crate::agent::{Agent, Command, probe_width};
 use crate::error::CoreError;
 use crate::net::{Layout, NetCounters, Router, Topology};
-use crate::record::Recording;
+use crate::record::{Recording, TruthColumn, TruthSource, WorldTruth};
 use crate::scenario::{NoiseSpec, Plan};
 use nalgebra::Vector2;
 use rand_chacha::ChaCha8Rng;
@@ -205,6 +205,8 @@ pub(crate) struct Engine<A: Agent, W> {
     io: Io,
     live: Liveness,
     rec: Recording,
+    /// The algorithm's truth columns, when recorded.
+    truth: Option<Box<dyn TruthSource>>,
     /// (n, width) by position.
     probes: Vec<f64>,
     gather: Gather,
@@ -247,7 +249,8 @@ impl<A: Agent, W: World> Engine<A, W> {
             topo,
             io: Io::new(n, spec.seed, &spec.noise, &layout, plan.arms.is_some()),
             live: Liveness::new(n, &spec.channel, &layout),
-            rec: Recording::new(n, &spec.record, &A::probe_specs(n)),
+            rec: Recording::new(n, &spec.record, plan.arms.is_some(), &A::probe_specs(n)),
+            truth: None,
             probes: vec![0.0; n * width],
             gather: Gather::new(),
             layout,
@@ -373,6 +376,19 @@ impl<A: Agent, W: World> Engine<A, W> {
             );
             self.rec.push(t_s, alive_id, probes_id, |i| counters_id[i]);
             self.world.record(&mut self.rec, &self.io);
+            if let Some(source) = self.truth.as_deref_mut() {
+                let (load, points_in_world) = self.world.recorded_state();
+                let (mass_kg, inertia_kg_m2) = self.world.mass_properties();
+                let world = WorldTruth {
+                    t_s,
+                    mass_kg,
+                    inertia_kg_m2,
+                    load,
+                    points_in_world,
+                    alive: alive_id,
+                };
+                self.rec.push_truth(source, &world);
+            }
         }
         if k < self.steps {
             self.world.step(&self.io);
@@ -419,6 +435,16 @@ impl<A: Agent, W: World> Engine<A, W> {
     /// Bytes the runtime holds for the team besides the agents.
     pub(crate) fn runtime_bytes(&self) -> usize {
         self.router.heap_bytes() + self.io.heap_bytes() + self.probes.capacity() * 8
+    }
+
+    /// Records the algorithm's truth columns from the next sample on (set before the first).
+    pub(crate) fn set_truth(
+        &mut self,
+        columns: &'static [TruthColumn],
+        source: Box<dyn TruthSource>,
+    ) {
+        self.rec.with_truth(columns);
+        self.truth = Some(source);
     }
 
     /// The run's output so far (the whole run once `done`).

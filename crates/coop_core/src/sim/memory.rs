@@ -12,7 +12,7 @@
 
 use crate::algorithms::Footprint;
 use crate::error::ScenarioError;
-use crate::scenario::{Plan, RobotSpec, recording_bytes};
+use crate::scenario::{Plan, RobotSpec, recording_size};
 
 /// The estimate of one run, by part (bytes).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -62,7 +62,7 @@ fn parts(plan: &Plan, f: &Footprint) -> MemoryEstimate {
     let io = n * (command + 16 + noise);
     let probes = n * width * 8 * if permuted { 2 } else { 1 };
     let plan_bytes = n * (std::mem::size_of::<RobotSpec>() as u64 + 24 + 4) + 4 * e;
-    let (_, _, recording) = recording_bytes(spec);
+    let recording = recording_size(spec).total;
     // What the run hands back once its agents are still held: per robot the final counters
     // (64 B) and state size, the agents by id to read them, then the same counters and sizes
     // as the arrays the binding returns.

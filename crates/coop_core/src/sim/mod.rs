@@ -16,10 +16,12 @@ mod reports;
 use crate::agent::{Agent, AgentContext, Local};
 use crate::error::CoreError;
 use crate::net::NetCounters;
-use crate::record::Recording;
+use crate::plant::BodySnapshot;
+use crate::record::{Recording, TruthColumn, TruthSource};
 use crate::scenario::{ExecutionSpec, NoiseSpec, Plan, ScenarioSpec};
 use crate::warning::Warning;
 use arm_world::ArmWorld;
+use nalgebra::Vector2;
 use payload_world::PayloadWorld;
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -104,6 +106,11 @@ fn build_session(plan: &Plan) -> Result<Session, CoreError> {
     let algorithm = plan.spec.algorithm.algorithm();
     let setup = plan.setup();
     let Launched(mut session) = algorithm.launch(&setup, Launch { plan })?;
+    if plan.spec.record.has(crate::record::Channel::Truth) {
+        if let Some(source) = algorithm.truth(&setup) {
+            session.inner.set_truth(algorithm.truth_columns(), source);
+        }
+    }
     session.warnings.extend(algorithm.warnings(&setup));
     session.warnings.extend(reports::scenario_warnings(plan));
     Ok(session)
@@ -121,6 +128,8 @@ pub(crate) trait World: Sync {
     -> Local;
     /// Appends this world's channels of one sample (the state read by `begin_step`).
     fn record(&mut self, rec: &mut Recording, io: &io::Io);
+    /// What `record` just wrote, for the truth: the load and every robot's point, in id order.
+    fn recorded_state(&self) -> (&BodySnapshot, &[Vector2<f64>]);
     /// Applies every robot's command over the control step and advances the world.
     fn step(&mut self, io: &io::Io);
     /// Mass and inertia (about its centre of mass) of what the robots move, as the physics
@@ -199,6 +208,7 @@ trait Stepper: Send {
     fn step_index(&self) -> u64;
     fn set_parallel(&mut self, on: bool);
     fn runtime_bytes(&self) -> usize;
+    fn set_truth(&mut self, columns: &'static [TruthColumn], source: Box<dyn TruthSource>);
     fn finish(self: Box<Self>) -> RunOutput;
 }
 
@@ -220,6 +230,9 @@ impl<A: Agent, W: World + Send> Stepper for engine::Engine<A, W> {
     }
     fn runtime_bytes(&self) -> usize {
         engine::Engine::runtime_bytes(self)
+    }
+    fn set_truth(&mut self, columns: &'static [TruthColumn], source: Box<dyn TruthSource>) {
+        engine::Engine::set_truth(self, columns, source);
     }
     fn finish(self: Box<Self>) -> RunOutput {
         engine::Engine::finish(*self)

@@ -143,6 +143,10 @@ impl World for PayloadWorld {
         rec.push_robots(&self.points, &self.vels, &self.forces);
     }
 
+    fn recorded_state(&self) -> (&BodySnapshot, &[Vector2<f64>]) {
+        (&self.snap, &self.points)
+    }
+
     fn step(&mut self, io: &Io) {
         if !self.plant.physics() {
             // The load moves at its constant twist; the forces act on nothing.

@@ -30,7 +30,7 @@ def el_observer_errors(res: Any) -> dict[str, np.ndarray]:
     n = res.n
     ref = alg["reference"]
     k_c = float(alg["gains"]["k_c"])
-    pos_d, vel_d, _ = arms.move_at(ref, res.t)
+    pos_d, vel_d, _ = arms.reference(res)
     truth = arms.load_point(res)
     x_hat = res.estimates["x_hat"].reshape(len(res.t), n, n, 3)
     observer = np.sqrt(((x_hat - truth[:, None, None, :]) ** 2).sum(axis=(1, 2, 3)))

@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import NotRecorded
+
 from ..._stats import ratio as _ratio
 from ..._stats import rms as _rms
 from ..._stats import worst as _worst
@@ -42,17 +44,14 @@ class FranchiTruth:
 
 
 def franchi_truth(res: Any) -> FranchiTruth:
-    """The truth beside a franchi result's estimates (needs the payload and robots channels)."""
-    pos = res.robots.pos
-    alive = res.robots.alive
-    w = alive[..., None].astype(float)
-    n_alive = alive.sum(axis=1)
-    g = (pos * w).sum(axis=1) / np.maximum(n_alive, 1)[:, None]
-    z_i = pos - g[:, None, :]
-    S = ((z_i**2).sum(axis=2) * alive).sum(axis=1)
-    return FranchiTruth(t=res.t, m_kg=float(res.meta["total_mass_kg"]), J_kg_m2=float(res.meta["total_inertia_kg_m2"]),
-                        S_m2=S, z_i=z_i, z_c=g - res.payload.com, omega=res.payload.twist[:, 2],
-                        v_c=res.payload.twist[:, :2], n_alive=n_alive)
+    """The truth beside a franchi result's estimates, as the core computed it from the world it
+    integrates (channel ``truth``, recorded by default)."""
+    tr = getattr(res, "truth", {})
+    if "z_i" not in tr:
+        raise NotRecorded("the franchi truth was not recorded: add 'truth' to the scenario's record.channels")
+    return FranchiTruth(t=res.t, m_kg=float(tr["m"][0]), J_kg_m2=float(tr["J"][0]), S_m2=tr["S"][:, 0],
+                        z_i=tr["z_i"], z_c=tr["z_c"], omega=tr["omega"][:, 0], v_c=tr["v_c"],
+                        n_alive=tr["n"][:, 0].astype(int))
 
 
 def franchi_phase_times(res: Any) -> dict[str, float]:

@@ -20,7 +20,7 @@ def plot_predictive_adaptive(res: Any, fig=None):
     t = res.t
     alg = res.scenario["algorithm"]
     c = int(alg["coordinator"])
-    pos_d, _, _ = arms.move_at(alg["reference"], t)
+    pos_d, _, _ = arms.reference(res)
     axs = fig.subplots(2, 4)
     ax = axs[0, 0]
     ax.semilogy(t, np.maximum(np.linalg.norm(res.payload.pose[:, :2] - pos_d[:, :2], axis=1), 1e-12),
@@ -43,7 +43,7 @@ def plot_predictive_adaptive(res: Any, fig=None):
     ax.legend(fontsize=7)
     ax = axs[0, 2]
     for r in range(res.n):
-        pi = arms.true_params(res.scenario["robots"][r]["arm"])
+        pi = arms.true_params(res, r)
         est = res.estimates["pi_hat"][:, r, : len(pi)]
         ax.plot(t, np.linalg.norm(est - pi, axis=1) / np.linalg.norm(pi), color=f"C{r % 10}", lw=0.8)
     p2 = res.estimates["p2_hat"][:, c, :]

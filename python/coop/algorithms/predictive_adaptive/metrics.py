@@ -17,7 +17,7 @@ def predictive_adaptive_metrics(res: Any, case: str) -> dict:
     alg = res.scenario["algorithm"]
     c = int(alg["coordinator"])
     last = arms.last_second(res)
-    pos_d, vel_d, _ = arms.move_at(alg["reference"], res.t)
+    pos_d, vel_d, _ = arms.reference(res)
     pose = res.payload.pose
     z = res.estimates["z"][:, c, :]
     observer = np.linalg.norm(z - pose, axis=1)

@@ -6,6 +6,7 @@
 use super::agent::{ElObserverAgent, ElObserverConfig, KAPPA_STABILITY};
 use super::spec::{ElObserverMode, ElObserverSpec};
 use crate::agent::{Agent, ProbeSpec};
+use crate::algorithms::manipulation;
 use crate::algorithms::manipulation::{
     validate_internal_wrenches, validate_model_error, validate_move, validate_object_model,
 };
@@ -16,6 +17,7 @@ use crate::error::{CoreError, ScenarioError};
 use crate::geom::Pose2;
 use crate::graph::CommGraph;
 use crate::plant::manipulator::ManipulatorMount;
+use crate::record::{TruthColumn, TruthSource};
 use crate::warning::Warning;
 use nalgebra::{DMatrix, Vector2};
 
@@ -42,6 +44,17 @@ impl Algorithm for ElObserverSpec {
 
     /// Every robot keeps (and every message carries) an estimate of the whole team: 3N numbers
     /// for x̂, ẋ̂, s, ṡ, ζ, ζ̇ and each neighbour's last message (d the mean degree).
+    fn truth_columns(&self) -> &'static [TruthColumn] {
+        manipulation::TRUTH
+    }
+
+    fn truth(&self, setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
+        Some(Box::new(manipulation::ManipulatorTruth::new(
+            setup,
+            &self.reference,
+        )))
+    }
+
     fn footprint(&self, setup: &Setup<'_>) -> Footprint {
         let n = setup.n() as u64;
         let d = (2 * setup.graph.edge_count() as u64)

@@ -8,6 +8,7 @@ use crate::agent::{Agent, ProbeSpec};
 use crate::algorithms::{Algorithm, Footprint, Launch, Launched, Robots, Setup, Team};
 use crate::check::{Checked, err, finite, finite_all, non_negative, positive};
 use crate::error::CoreError;
+use crate::record::{TruthColumn, TruthSource};
 use crate::warning::Warning;
 
 impl Algorithm for FranchiSpec {
@@ -33,6 +34,14 @@ impl Algorithm for FranchiSpec {
             FranchiMode::Estimated => FranchiAgent::probe_specs(n),
             FranchiMode::Ideal => FranchiIdealAgent::probe_specs(n),
         }
+    }
+
+    fn truth_columns(&self) -> &'static [TruthColumn] {
+        super::truth::COLUMNS
+    }
+
+    fn truth(&self, _setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
+        Some(Box::new(super::truth::FranchiTruth))
     }
 
     fn footprint(&self, _setup: &Setup<'_>) -> Footprint {

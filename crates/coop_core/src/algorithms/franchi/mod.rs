@@ -20,6 +20,7 @@ pub mod phase;
 pub mod probes;
 pub mod spec;
 mod timing;
+mod truth;
 
 pub use agent::{FranchiAgent, FranchiShared};
 pub use ideal::FranchiIdealAgent;

@@ -8,6 +8,7 @@ use super::coordinator::{CoordinatorConfig, GraspGeometry};
 use super::robot::RobotConfig;
 use super::spec::PredictiveAdaptiveSpec;
 use crate::agent::{Agent, ProbeSpec};
+use crate::algorithms::manipulation;
 use crate::algorithms::manipulation::{
     validate_internal_wrenches, validate_model_error, validate_move, validate_object_model,
 };
@@ -18,6 +19,7 @@ use crate::error::{CoreError, ScenarioError};
 use crate::geom::Pose2;
 use crate::model::BaseKind;
 use crate::plant::manipulator::ManipulatorMount;
+use crate::record::{TruthColumn, TruthSource};
 use crate::warning::Warning;
 use nalgebra::{Vector2, Vector3};
 
@@ -43,6 +45,17 @@ impl Algorithm for PredictiveAdaptiveSpec {
     }
 
     /// The coordinator holds one uplink per robot; the others O(1).
+    fn truth_columns(&self) -> &'static [TruthColumn] {
+        manipulation::TRUTH
+    }
+
+    fn truth(&self, setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
+        Some(Box::new(manipulation::ManipulatorTruth::new(
+            setup,
+            &self.reference,
+        )))
+    }
+
     fn footprint(&self, _setup: &Setup<'_>) -> Footprint {
         Footprint::of::<PredictiveAdaptiveAgent>()
             .heap_per_robot(4096 + 200)

@@ -6,6 +6,7 @@ use crate::algorithms::{Robots, Team};
 use crate::check::{Checked as R, err, finite, finite_all, non_negative, positive};
 #[cfg(test)]
 use crate::plant::Shape;
+use crate::record::{RecordingSize, Shape as RecordShape};
 
 /// Two attachment points closer than this are "the same point".
 pub const SAME_POINT_M: f64 = 1e-9;
@@ -68,7 +69,7 @@ pub fn validate(s: &ScenarioSpec) -> R {
     if s.duration_s / s.dt_s > 1e9 {
         return err("duration_s", "more than 10⁹ steps");
     }
-    validate_record(s)?;
+    s.record.validate(&recording_shape(s))?;
     Ok(())
 }
 
@@ -179,56 +180,23 @@ fn validate_channel(s: &ScenarioSpec, n: u32) -> R {
     Ok(())
 }
 
-/// The recording's size: (samples, bytes per sample, total bytes).
-#[must_use]
-pub fn recording_bytes(s: &ScenarioSpec) -> (u64, u64, u64) {
-    let r = &s.record;
-    let steps = (s.duration_s / s.dt_s).round() as u64;
-    let samples = 1 + steps / u64::from(r.every.max(1));
-    let n = s.robots.len() as u64;
-    let probe_width = s
-        .algorithm
-        .algorithm()
-        .probes(n as usize)
-        .iter()
-        .map(|p| p.width as u64)
-        .sum::<u64>();
-    let arms = s.robots.iter().any(|r| r.arm.is_some());
-    let mut per_sample: u64 = 8 + n; // t, and the liveness of each robot
-    for c in &r.channels {
-        per_sample += 8 * match c {
-            Channel::Payload => 8,
-            Channel::Robots | Channel::Forces | Channel::Velocities => 2 * n,
-            Channel::Estimates => probe_width * n,
-            Channel::Network => 8 * n,
-            // Manipulator channels stay empty for force robots.
-            _ if !arms => 0,
-            Channel::Joints => 2 * crate::model::MAX_DOF as u64 * n,
-            Channel::Torques => crate::model::MAX_DOF as u64 * n,
-            Channel::Wrenches => 3 * n,
-            Channel::Arms => 2 * crate::record::ARM_POINTS as u64 * n,
-        };
+/// The recording a scenario asks for, as [`RecordSpec::size`] measures it.
+fn recording_shape(s: &ScenarioSpec) -> RecordShape<'static> {
+    let algorithm = s.algorithm.algorithm();
+    let n = s.robots.len();
+    RecordShape {
+        steps: (s.duration_s / s.dt_s).round() as u64,
+        n,
+        arms: s.robots.iter().any(|r| r.arm.is_some()),
+        probe_width: algorithm.probes(n).iter().map(|p| p.width).sum(),
+        truth: algorithm.truth_columns(),
     }
-    (samples, per_sample, samples.saturating_mul(per_sample))
 }
 
-fn validate_record(s: &ScenarioSpec) -> R {
-    let r = &s.record;
-    if r.every < 1 {
-        return err("record.every", "must be ≥ 1");
-    }
-    let (samples, per_sample, total) = recording_bytes(s);
-    if total > r.max_bytes {
-        return err(
-            "record",
-            format!(
-                "recording would take {:.1} GiB ({samples} samples × {per_sample} bytes), above record.max_bytes = {:.1} GiB: raise record.every or drop channels",
-                total as f64 / (1u64 << 30) as f64,
-                r.max_bytes as f64 / (1u64 << 30) as f64
-            ),
-        );
-    }
-    Ok(())
+/// The recording's size: samples, bytes per sample and in all.
+#[must_use]
+pub fn recording_size(s: &ScenarioSpec) -> RecordingSize {
+    s.record.size(&recording_shape(s))
 }
 
 /// Force robots and manipulators need different algorithms; manipulators start at rest.
