@@ -19,12 +19,12 @@ from ._coop import __version__
 from .errors import CoopError, InternalError, NotRecorded, ResultFormatError, RouteError, ScenarioError, WireError
 from .result import NetworkStats, Result, RunWarning, load, record_columns
 from .runner import ProgressBar, run, sweep
-from .scenario import Box, Channel, Crash, Friction, Grasp, LinkFailure, Noise, Payload, Record, Scenario, Wall
+from .scenario import Box, Channel, Crash, Friction, Grasp, LinkFailure, Noise, Payload, Record, Scenario, Wall, scenario_schema
 
 __all__ = [
     "Box", "Channel", "CoopError", "Crash", "Friction", "Grasp", "InternalError", "LinkFailure",
     "NetworkStats", "Noise", "NotRecorded", "Payload", "ProgressBar", "Record", "Result", "ResultFormatError",
     "RouteError", "RunWarning", "Scenario",
     "ScenarioError", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",
-    "record_columns", "robots", "run", "sweep",
+    "record_columns", "robots", "run", "scenario_schema", "sweep",
 ]

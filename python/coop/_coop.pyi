@@ -1,11 +1,21 @@
 """Type stubs of the native module (checked against it by tests/test_stubs.py)."""
 
 from collections.abc import Callable, Iterable
-from typing import Any, final
+from typing import Any, TypedDict, final
 
 __all__ = ['__version__', 'WIRE_VERSION', 'MAX_THREADS', 'RunMeta', 'run', 'run_batch', 'normalize', 'parse_toml', 'parse_json',
            'graph_of', 'to_toml', 'berman_analysis', 'wire_encode_f64', 'wire_decode_f64', 'workload_names',
-           'workload_info', 'workload_scenario', 'record_columns']
+           'workload_info', 'workload_scenario', 'record_columns', 'scenario_schema']
+
+class _RecordColumn(TypedDict):
+    """One column of the recorder's table (``coop_core::record::columns``)."""
+    key: str
+    group: str
+    field: str
+    channel: str | None
+    shape: list[int | str]
+    dtype: str
+    doc: str
 
 __version__: str
 WIRE_VERSION: int
@@ -31,7 +41,8 @@ class RunMeta:
     def json(self) -> str: ...
 
 def run(scenario: Any, progress: Callable[[int, int], Any] | None = None) -> dict[str, Any]: ...
-def record_columns() -> list[dict[str, Any]]: ...
+def record_columns() -> list[_RecordColumn]: ...
+def scenario_schema() -> str: ...
 def run_batch(scenarios: Iterable[Any], threads: int = 0) -> list[dict[str, Any]]: ...
 def normalize(scenario: Any) -> dict[str, Any]: ...
 def parse_toml(text: str) -> dict[str, Any]: ...

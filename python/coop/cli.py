@@ -184,6 +184,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return bench.main(args)
 
 
+def cmd_schema(args: argparse.Namespace) -> int:
+    """The JSON Schema of a scenario file (draft 2020-12), as the core's serde types define it."""
+    from ._coop import scenario_schema
+
+    text = scenario_schema()
+    if args.out:
+        pathlib.Path(args.out).write_text(text)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
 def _paper_names() -> list[str]:
     from .algorithms import papers
 
@@ -204,6 +216,8 @@ def main(argv: list[str] | None = None) -> int:
     rp.add_argument("paper", help="a paper's name: " + ", ".join(_paper_names()))
     rp.add_argument("--json", action="store_true", help="print the figures as JSON")
     rp.add_argument("--figures", help="also write each run's figure into this directory")
+    sc = sub.add_parser("schema", help="print the scenario format's JSON Schema (derived from the core's types)")
+    sc.add_argument("--out", help="write it to this file instead")
     b = sub.add_parser("bench", help="time the benchmark workloads through coop.run and coop.sweep")
     b.add_argument("--json", action="store_true", help="print one JSON object (progress lines go to stderr with -v)")
     b.add_argument("--quick", action="store_true", help="n ≤ 10⁴ and fewer steps: under 3 minutes on 2 cores")
@@ -217,7 +231,8 @@ def main(argv: list[str] | None = None) -> int:
     b.add_argument("--sizes", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     try:
-        return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce, "bench": cmd_bench}[args.cmd](args)
+        return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce, "schema": cmd_schema,
+                "bench": cmd_bench}[args.cmd](args)
     except (CoopError, OSError, _BadPath) as e:
         print(f"error: {_one_line(e)}", file=sys.stderr)
         return 2

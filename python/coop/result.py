@@ -13,23 +13,26 @@ import json
 import pathlib
 import zipfile
 from types import SimpleNamespace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import _coop
 from .errors import NotRecorded, ResultFormatError
 
+if TYPE_CHECKING:
+    from ._coop import _RecordColumn
 
-def record_columns() -> list[dict]:
+
+def record_columns() -> list[_RecordColumn]:
     """The recorder's columns, in the core's order: ``key`` (the array's name in a saved
     file), ``group`` and ``field`` (``res.<group>.<field>``), ``channel`` (``record.channels``
     entry that records it; None: always), ``shape`` of one sample (``"n"``: the team's size),
     ``dtype`` and ``doc`` (meaning, frame, unit)."""
-    return [dict(c) for c in _COLUMNS]
+    return _coop.record_columns()
 
 
-_COLUMNS: tuple[dict, ...] = tuple(_coop.record_columns())
+_COLUMNS: tuple[_RecordColumn, ...] = tuple(_coop.record_columns())
 #: What a result's data and a saved file hold besides the estimates and the truth.
 _ARRAYS = ("t", *(c["key"] for c in _COLUMNS), "net_totals", "state_bytes")
 
@@ -279,7 +282,7 @@ def load(path: str | pathlib.Path) -> Result:
 
 
 def _columns_help() -> str:
-    def shape(c: dict) -> str:
+    def shape(c: _RecordColumn) -> str:
         return "(" + ", ".join(["T", *(str(d) for d in c["shape"])]) + ")"
     rows = [f"- ``{c['group']}.{c['field']}`` {shape(c)} {c['dtype']}"
             + (f" [channel ``{c['channel']}``]" if c["channel"] else "") + f": {c['doc']}" for c in _COLUMNS]

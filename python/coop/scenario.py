@@ -131,6 +131,19 @@ def Box(center_m: Sequence[float], half_extents_m: Sequence[float], angle_rad: f
             "angle_rad": _number("obstacles.angle_rad", angle_rad)}
 
 
+def scenario_schema() -> dict:
+    """The scenario format as a JSON Schema (draft 2020-12), derived from the core's serde types
+    (the same attributes the parser obeys: defaults, ``kind`` tags, unknown keys refused); what
+    ``python -m coop schema`` prints and ``docs/scenario.schema.json`` holds. It states the
+    shape of a scenario; rules across fields (ids below n, positive masses, a connected graph)
+    are :meth:`Scenario.validate`'s."""
+    import json
+
+    from . import _coop
+
+    return json.loads(_coop.scenario_schema())
+
+
 def Record(every: int = 1, channels: Sequence[str] | None = None, max_bytes: int | None = None) -> dict:
     """What to keep: one sample every ``every`` steps, of ``channels`` (payload, robots,
     forces, velocities, estimates, truth, network; manipulators also joints, torques, wrenches,

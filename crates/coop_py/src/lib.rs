@@ -65,6 +65,12 @@ fn parse_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 }
 
 /// Writes a scenario dict as TOML text (the scenario-file format), validated first.
+/// The scenario format's JSON Schema (text), derived from the core's serde types.
+#[pyfunction]
+fn scenario_schema() -> String {
+    coop_core::scenario::json_schema()
+}
+
 #[pyfunction]
 fn to_toml(scenario: &Bound<'_, PyAny>) -> PyResult<String> {
     let plan = plan_from(scenario)?;
@@ -138,6 +144,7 @@ fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::RunMeta>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(results::record_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_schema, m)?)?;
     m.add_function(wrap_pyfunction!(batch::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(workloads::workload_names, m)?)?;
     m.add_function(wrap_pyfunction!(workloads::workload_info, m)?)?;

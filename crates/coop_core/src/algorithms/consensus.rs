@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 /// The `consensus` section. `values` gives each robot's initial value; without it each robot
 /// draws its own uniformly in [0, 1) from its seed.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ConsensusSpec {
     #[serde(default)]

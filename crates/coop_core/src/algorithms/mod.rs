@@ -24,7 +24,7 @@ macro_rules! algorithm_table {
     ($( $(#[$doc:meta])* $variant:ident($spec:ty) = $kind:literal ),* $(,)?) => {
         crate::tagged::tagged_enum! {
             /// Which controller/estimator every robot runs, with its parameters.
-            #[derive(Debug, Clone, PartialEq, Serialize)]
+            #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
             #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
             pub enum AlgorithmSpec {
                 $( $(#[$doc])* $variant($spec) ),*

@@ -19,7 +19,7 @@ pub const MAX_DOF: usize = 2 + MAX_LINKS;
 pub const MAX_PARAMS: usize = 3 * MAX_LINKS + 1 + MAX_DOF;
 
 /// How the arm is mounted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum BaseKind {
     /// Bolted at [`ArmModel::base_pos_in_world_m`]: q = [θ_1, …, θ_k].
@@ -29,7 +29,7 @@ pub enum BaseKind {
 }
 
 /// One rigid link. Its centre of mass lies on the link axis (no lateral offset).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinkParams {
     /// Joint j to joint j+1 (or to the tool tip for the last link).

@@ -5,7 +5,7 @@ use crate::ids::RobotId;
 use serde::{Deserialize, Serialize};
 
 /// Edge {a, b} is down (both directions) for t in [t0_s, t1_s].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinkFailure {
     pub a: RobotId,
@@ -16,7 +16,7 @@ pub struct LinkFailure {
 
 /// Robot `robot` stops for good at `t_s`: it no longer senses, sends or acts (it applies no
 /// force), and what is sent to it is lost. Messages it sent before are still delivered.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Crash {
     pub robot: RobotId,
@@ -25,7 +25,7 @@ pub struct Crash {
 
 /// Latency, loss and capacity of every directed edge, plus scheduled faults. All randomness is
 /// drawn from the sender's own channel stream, so results do not depend on thread count.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ChannelModel {
     /// A message sent in round g can be read in round g + latency_rounds (≥ 1: rounds are

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 /// chattering: with w the velocity the step would reach without it, the load stops when
 /// |w| ≤ dt F_c / m (static friction cancels the rest) and otherwise slides with friction
 /// −F_c ŵ. The same holds for the spin with the torque and the inertia.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Friction {
     pub viscous_n_s_per_m: f64,

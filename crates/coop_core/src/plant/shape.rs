@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 crate::tagged::tagged_enum! {
     /// The payload's outline in its body frame, centred on the geometric centre (the body-frame
     /// origin). Used for collisions and for default mass properties from a density.
-    #[derive(Debug, Clone, PartialEq, Serialize)]
+    #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
     #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
     pub enum Shape {
         Disc {
@@ -88,7 +88,7 @@ pub fn centroid(shape: &Shape) -> Vector2<f64> {
 
 /// How the payload's mass is given. Either `mass_kg` (with `inertia_kg_m2` about the load's own
 /// centre of mass, or else the uniform-density value for the shape) or `density_kg_m2`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct MassSpec {
     pub mass_kg: Option<f64>,
     pub inertia_kg_m2: Option<f64>,
@@ -114,7 +114,7 @@ impl MassSpec {
 
 crate::tagged::tagged_enum! {
     /// A static obstacle in the world frame.
-    #[derive(Debug, Clone, PartialEq, Serialize)]
+    #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
     #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
     pub enum Obstacle {
         /// A wall from one point to another, `thickness_m` thick.

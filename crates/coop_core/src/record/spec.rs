@@ -7,7 +7,7 @@ use crate::check::{Checked, err};
 use serde::{Deserialize, Serialize};
 
 /// A group of columns the user turns on or off (`record.channels`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Channel {
     /// Pose, centre of mass and twist of the payload: (T, 3), (T, 2), (T, 3).
@@ -60,7 +60,7 @@ impl Channel {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct RecordSpec {
     /// Keep one sample every `every` steps (t = 0 is always kept).

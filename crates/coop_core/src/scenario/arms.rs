@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 /// One robot's arm as a user writes it. The arm's tool grasps the load at the robot's
 /// `attach_m`, with the tool's x axis at `grasp_angle_rad` in the load's body frame.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArmSpec {
     pub base: BaseKind,

@@ -7,10 +7,12 @@
 pub mod arms;
 mod parse;
 mod plan;
+mod schema;
 mod spec;
 mod validate;
 
 pub use parse::{from_json_str, from_toml_str, from_value};
 pub use plan::Plan;
+pub use schema::json_schema;
 pub use spec::*;
 pub use validate::{recording_size, validate};

@@ -13,7 +13,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// A whole run, as a user writes it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioSpec {
     #[serde(default)]
@@ -58,7 +58,7 @@ fn yes() -> bool {
 }
 
 /// The load: outline, mass properties and where its centre of mass sits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadSpec {
     pub shape: Shape,
@@ -75,7 +75,7 @@ pub struct PayloadSpec {
 /// One robot: where it holds the load (body frame, origin = geometric centre) and its mass;
 /// for a manipulator, its arm (then `attach_m` is its grasp point and `mass_kg` must be 0: the
 /// arm's bodies carry the mass).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     pub attach_m: [f64; 2],
@@ -87,7 +87,7 @@ pub struct RobotSpec {
 
 crate::tagged::tagged_enum! {
     /// Who can talk to whom.
-    #[derive(Debug, Clone, PartialEq, Serialize, Default)]
+    #[derive(Debug, Clone, PartialEq, Serialize, Default, schemars::JsonSchema)]
     #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
     pub enum GraphSpec {
         #[default]
@@ -185,7 +185,7 @@ impl GraphSpec {
 }
 
 /// Sensor noise, Gaussian, drawn from each robot's own stream.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct NoiseSpec {
     /// Standard deviation of each component of the measured contact-point velocity.
@@ -226,7 +226,7 @@ impl NoiseSpec {
 }
 
 /// The payload's state at t = 0.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
     /// Body-frame origin (x, y) in m and angle in rad.
@@ -242,7 +242,7 @@ pub struct InitialSpec {
 pub const MAX_THREADS: u32 = 1024;
 
 /// How the run is executed. Never changes results: serial and parallel are bit-identical.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExecutionSpec {
     /// Worker threads; 0 means one per core; at most [`MAX_THREADS`].
@@ -268,7 +268,9 @@ pub struct ExecutionSpec {
 }
 
 /// How the runtime orders robots in memory ([`crate::graph::ordering`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Locality {
     /// The graph order when the team is large and its ids scatter neighbours in memory.

@@ -5,7 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 /// Section VII's two cases.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ElObserverMode {
     /// Case 1: pure kinematic control of σ = [σ₁; σ₂] (absolute and relative task, (46)–(49)),
@@ -22,7 +24,9 @@ pub enum ElObserverMode {
 /// cancelled nothing opposes internal forces (a loop of gain one on them): a grasp-geometry
 /// error becomes a squeeze of K·δ, as the paper's Fig. 7 shows; with zero the velocity loop
 /// k_q alone opposes the wrist springs and internal forces stay small.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum KinematicDtau {
     #[default]
@@ -33,7 +37,7 @@ pub enum KinematicDtau {
 /// The task reference σ₁,d(t): a rest-to-rest move of the load point from `from` to `to`
 /// (x, y, φ) with the septic time law s(τ) = 35τ⁴ − 84τ⁵ + 70τ⁶ − 20τ⁷ (C³: zero velocity,
 /// acceleration and jerk at both ends, as Theorem 4.2 needs), over [t0_s, t0_s + duration_s].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MoveSpec {
     pub from: [f64; 3],
@@ -48,7 +52,7 @@ fn one_s() -> f64 {
 }
 
 /// Every gain, with Section VII's values where the paper gives them.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ElObserverGains {
     /// k_o of the global state observer (17).
@@ -101,7 +105,7 @@ impl Default for ElObserverGains {
 }
 
 /// The `el_observer` section of a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ElObserverSpec {
     #[serde(default)]

@@ -4,7 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 /// The followers' law (see [`super::law`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ForceAntsLaw {
     /// Force consensus through the load (the papers' class "large objects, inertia and viscous
@@ -20,7 +22,7 @@ pub enum ForceAntsLaw {
 }
 
 /// The `force_ants` section. Every key is optional.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ForceAntsSpec {
     pub law: ForceAntsLaw,

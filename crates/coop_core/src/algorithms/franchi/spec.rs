@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 /// `ideal`: the partially decentralized law of the slides fed with the true values (the
 /// baseline). `estimated`: the same law fed with the robot's own estimates (fully
 /// decentralized).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum FranchiMode {
     #[default]
@@ -17,7 +19,7 @@ pub enum FranchiMode {
 
 /// Durations of the identification phases, in order; tracking runs after the last one until
 /// the end of the run. See `docs/reproductions/franchi.md` for why this order.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FranchiPhases {
     /// Spin the load up and learn the kinematics: z_ij, z_i, ω, n, Σ‖z_i‖².
@@ -50,7 +52,7 @@ impl FranchiPhases {
 }
 
 /// How the team excites the load during identification.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FranchiExcitation {
     /// The one bit the team is told: +1 if the identification spin is counter-clockwise, −1 if
@@ -94,7 +96,7 @@ impl Default for FranchiExcitation {
 }
 
 /// Estimator gains and thresholds.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FranchiEstimator {
     /// Filter gain k_f (1/s) of the filtered least squares of J⁻¹ and m⁻¹.
@@ -213,7 +215,7 @@ impl Default for FranchiEstimator {
 }
 
 /// The tracking task and the gains of the control law.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FranchiControl {
     /// k_v (1/s) in u_C = v̇_C^d + k_v (v_C^d − v_C).
@@ -237,7 +239,7 @@ impl Default for FranchiControl {
 }
 
 /// The `franchi` algorithm's section of a scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FranchiSpec {
     pub mode: FranchiMode,

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 /// e = z − z_d (m, m, rad). Computed torque makes them accelerations per unit error, so their
 /// discrete-time limits do not depend on the arms' inertias (unlike el_observer's joint-space
 /// k_q): the PD on held torques is stable for k_v·dt < 2 and k_p·dt² + 2k_v·dt < 4 (§8.5).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PredictiveAdaptiveGains {
     /// K_p on x, y (s⁻²). Paper: none. 100 s⁻² with k_v = 20 s⁻¹ is critically damped at
@@ -78,7 +78,7 @@ impl Default for PredictiveAdaptiveGains {
 /// prior counts as much as w/σ_e² seconds of data with a prediction-error noise floor σ_e.
 /// In information form Γ⁻¹(t) = Γ⁻¹(0) + ∫ Y_fᵀY_f, so w decides how fast data overrule the
 /// initial guess, and how little pure noise (at rest, Y_f is noise only) can drag it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct LeastSquaresPrior {
     /// δ_j / |π̂_j(0)|. 0.3: twice the default model error, so the truth lies within one
@@ -108,7 +108,7 @@ impl Default for LeastSquaresPrior {
 }
 
 /// The `predictive_adaptive` section of a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PredictiveAdaptiveSpec {
     /// The coordinating robot: the centre of the star graph. It alone knows the reference,

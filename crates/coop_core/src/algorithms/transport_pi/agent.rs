@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 /// Gains and the one piece of task knowledge each robot has: the desired velocity (speed along
 /// the target direction), in the world frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TransportPiGains {
     /// Proportional gain k (N·s/m).

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 crate::tagged::tagged_enum! {
     /// How end-effectors hold the load.
-    #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+    #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, schemars::JsonSchema)]
     #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
     pub enum GraspSpec {
         /// A stiff wrist: [`GraspSpec::RIGID`]'s spring (0.1 mm and 0.01 rad of deflection under
