@@ -200,44 +200,34 @@ pub fn scenario(w: Workload, n: usize, physics: bool, threads: u32) -> ScenarioS
         }
     };
     let mass_kg = KG_PER_ROBOT * n as f64;
-    ScenarioSpec {
-        name: format!("workload-{}-{n}", w.name()),
-        payload: PayloadSpec {
-            shape: Shape::Disc { radius_m: RADIUS_M },
-            mass_kg: Some(mass_kg),
-            inertia_kg_m2: None,
-            density_kg_m2: None,
-            com_offset_m: [0.05, -0.03],
-        },
-        robots,
-        graph,
-        algorithm,
-        noise: Default::default(),
-        channel: Default::default(),
-        rounds_per_step,
-        initial: InitialSpec {
+    let payload = PayloadSpec {
+        shape: Shape::Disc { radius_m: RADIUS_M },
+        mass_kg: Some(mass_kg),
+        inertia_kg_m2: None,
+        density_kg_m2: None,
+        com_offset_m: [0.05, -0.03],
+    };
+    ScenarioSpec::new(payload, robots, algorithm, 1e6, DT_S)
+        .with_name(format!("workload-{}-{n}", w.name()))
+        .with_graph(graph)
+        .with_rounds_per_step(rounds_per_step)
+        .with_initial(InitialSpec {
             twist: [0.0, 0.0, spin],
             ..InitialSpec::default()
-        },
-        friction: Default::default(),
-        obstacles: vec![],
-        grasp: Default::default(),
-        duration_s: 1e6,
-        dt_s: DT_S,
-        seed: 7,
-        record: RecordSpec {
+        })
+        .with_seed(7)
+        .with_record(RecordSpec {
             every: u32::MAX,
             channels: vec![],
             ..RecordSpec::default()
-        },
+        })
         // The default threshold: small teams stay serial whatever `threads` says, as users'
         // runs do.
-        execution: ExecutionSpec {
+        .with_execution(ExecutionSpec {
             threads,
             physics,
             ..ExecutionSpec::default()
-        },
-    }
+        })
 }
 
 /// Steps to play before timing: the estimators are running after them.

@@ -11,47 +11,39 @@ use coop_core::scenario::*;
 /// ring of radius √0.33 m, six robots of 0.05 kg at the given angles (degrees, load frame).
 pub fn berman(angles_deg: &[f64], k: f64, k_i: f64, duration_s: f64) -> ScenarioSpec {
     let r = 0.33f64.sqrt();
-    ScenarioSpec {
-        name: "berman".into(),
-        payload: PayloadSpec {
-            shape: Shape::Ring {
-                radius_m: r,
-                width_m: 0.01,
-            },
-            mass_kg: Some(1.0),
-            inertia_kg_m2: Some(0.33),
-            density_kg_m2: None,
-            com_offset_m: [0.0, 0.0],
+    let payload = PayloadSpec {
+        shape: Shape::Ring {
+            radius_m: r,
+            width_m: 0.01,
         },
-        robots: angles_deg
-            .iter()
-            .map(|a| RobotSpec {
-                attach_m: [r * a.to_radians().cos(), r * a.to_radians().sin()],
-                mass_kg: 0.05,
-                arm: None,
-            })
-            .collect(),
-        graph: GraphSpec::Ring,
-        algorithm: AlgorithmSpec::TransportPi(
-            coop_core::algorithms::transport_pi::TransportPiGains {
-                k,
-                k_i,
-                v_des_m_s: [0.1, 0.0],
-            },
-        ),
-        noise: NoiseSpec::default(),
-        channel: Default::default(),
-        rounds_per_step: 0,
-        initial: InitialSpec::default(),
-        friction: Default::default(),
-        obstacles: vec![],
-        grasp: Default::default(),
+        mass_kg: Some(1.0),
+        inertia_kg_m2: Some(0.33),
+        density_kg_m2: None,
+        com_offset_m: [0.0, 0.0],
+    };
+    let robots = angles_deg
+        .iter()
+        .map(|a| RobotSpec {
+            attach_m: [r * a.to_radians().cos(), r * a.to_radians().sin()],
+            mass_kg: 0.05,
+            arm: None,
+        })
+        .collect();
+    let gains = coop_core::algorithms::transport_pi::TransportPiGains {
+        k,
+        k_i,
+        v_des_m_s: [0.1, 0.0],
+    };
+    ScenarioSpec::new(
+        payload,
+        robots,
+        AlgorithmSpec::TransportPi(gains),
         duration_s,
-        dt_s: 0.01,
-        seed: 1,
-        record: RecordSpec::default(),
-        execution: ExecutionSpec::default(),
-    }
+        0.01,
+    )
+    .with_name("berman")
+    .with_rounds_per_step(0)
+    .with_seed(1)
 }
 
 /// `n` robots evenly on a disc's rim running Metropolis consensus on the given graph.

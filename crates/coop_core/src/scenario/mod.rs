@@ -5,6 +5,7 @@
 //! [`ScenarioError`] naming the field (a dotted path) and the reason.
 
 pub mod arms;
+mod builder;
 mod parse;
 mod plan;
 mod schema;
