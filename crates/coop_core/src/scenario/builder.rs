@@ -1,13 +1,14 @@
 //! Building a [`ScenarioSpec`] in Rust (tests, benchmarks, workloads) without writing every
-//! section: [`ScenarioSpec::new`] takes what a file must give and fills in the rest exactly as
-//! the parser does for a file that leaves it out (the defaults live in the serde attributes
-//! only), and `with_*` set one section each.
+//! section: [`ScenarioSpec::new`] takes what a file must give and fills in the rest as the
+//! parser does for a file that leaves it out (checked below against the parser), and `with_*`
+//! set one section each.
 
 use super::spec::{
     AlgorithmSpec, ExecutionSpec, GraphSpec, InitialSpec, NoiseSpec, PayloadSpec, RecordSpec,
     RobotSpec, ScenarioSpec,
 };
 use crate::net::ChannelModel;
+use crate::plant::manipulator::GraspSpec;
 use crate::plant::{Friction, Obstacle};
 
 impl ScenarioSpec {
@@ -21,24 +22,26 @@ impl ScenarioSpec {
         duration_s: f64,
         dt_s: f64,
     ) -> Self {
-        // The required keys with placeholder values, read by the parser: every default is
-        // serde's.
-        let skeleton = serde_json::json!({
-            "payload": {"shape": {"kind": "disc", "radius_m": 1.0}, "mass_kg": 1.0},
-            "robots": [],
-            "algorithm": {"kind": "consensus"},
-            "duration_s": 1.0,
-            "dt_s": 1.0,
-        });
-        let defaults: ScenarioSpec =
-            serde_json::from_value(skeleton).expect("the skeleton is a scenario");
+        // The defaults of the serde attributes on `ScenarioSpec` (the test below checks them
+        // against what the parser fills in for a file that leaves the keys out).
         Self {
+            name: String::new(),
             payload,
             robots,
+            graph: GraphSpec::default(),
             algorithm,
+            noise: NoiseSpec::default(),
+            channel: ChannelModel::default(),
+            rounds_per_step: 1,
+            initial: InitialSpec::default(),
+            friction: Friction::default(),
+            obstacles: Vec::new(),
+            grasp: GraspSpec::default(),
             duration_s,
             dt_s,
-            ..defaults
+            seed: 0,
+            record: RecordSpec::default(),
+            execution: ExecutionSpec::default(),
         }
     }
 
