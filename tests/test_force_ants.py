@@ -66,6 +66,27 @@ def test_robots_beyond_the_radius_of_gyration_are_warned_that_rotation_grows():
     assert not any("amplifies rotation" in w for w in coop.run(fa.plank_scenario(duration_s=1.0)).warnings)
 
 
+@pytest.mark.parametrize("sigma, warned", [(1e-3, True), (1e-4, False)])
+def test_velocity_noise_spreads_the_forces_as_predicted_and_is_warned_about(sigma, warned):
+    """The consensus law differences the measured velocity: each force carries an independent
+    noise of std γ M σ √(2/(2 − γ N dt)) per axis (the spread about the team's mean is that
+    times √((N−1)/N)); the run warns once it reaches 5 % of a robot's share c‖v_des‖/N (10 %
+    at 1 mm/s on the plank, 1 % at 0.1 mm/s). 10 %: the std over the last 5 s of 20 robots,
+    time-correlated (a = 1 − γ N dt = 0.8), is known to a few per cent."""
+    d = fa.plank_scenario().to_dict()
+    d["noise"] = {"velocity_std_m_s": sigma}
+    res = coop.run(d)
+    alg = res.scenario["algorithm"]
+    gamma, n, dt = alg["sync_gain_per_s"], res.n, res.scenario["dt_s"]
+    mass = alg.get("model_mass_kg") or res.meta["total_mass_kg"]
+    k = res.t > res.t[-1] - 5.0
+    f = res.robots.force[k]
+    spread = (f - f.mean(axis=1, keepdims=True)).std()
+    predicted = gamma * mass * sigma * np.sqrt(2.0 / (2.0 - gamma * n * dt)) * np.sqrt((n - 1) / n)
+    assert abs(spread / predicted - 1.0) < 0.1, (spread, predicted)
+    assert ("velocity_noise_amplified" in [w.code for w in res.warnings]) == warned, res.warnings
+
+
 def test_an_overshooting_consensus_is_refused_before_anything_runs():
     d = fa.sync_scenario(64).to_dict()
     d["algorithm"]["sync_gain_per_s"] = 2.0  # γ N dt = 1.28

@@ -78,6 +78,12 @@ pub(crate) const TRUTH: &[TruthColumn] = &[
     TruthColumn::team("ref_acc", 3),
 ];
 
+/// The manipulator algorithms' [`crate::algorithms::Algorithm::truth`]: [`TRUTH`] for the
+/// placed arms and the section's reference move.
+pub(crate) fn truth(setup: &Setup<'_>, reference: &MoveSpec) -> Option<Box<dyn TruthSource>> {
+    Some(Box::new(ManipulatorTruth::new(setup, reference)))
+}
+
 /// Computes [`TRUTH`] for a team of arms and its reference move.
 pub(crate) struct ManipulatorTruth {
     pi: Vec<f64>,

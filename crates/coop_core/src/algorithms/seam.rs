@@ -67,6 +67,10 @@ pub struct Setup<'a> {
     pub load: LoadPrior,
     /// The ground's friction on the load as the scenario states it (a prior, as `load`).
     pub friction: Friction,
+    /// The standard deviation of each component of a robot's measured contact-point velocity
+    /// as the scenario states it (`noise.velocity_std_m_s`): for warnings about a law that
+    /// amplifies it. An agent is never given it.
+    pub velocity_noise_std_m_s: f64,
     /// The load's body-frame pose (x, y in m, angle in rad) and twist at t = 0 as the
     /// scenario states them (for warnings about a reference that does not start there).
     pub initial_pose: [f64; 3],

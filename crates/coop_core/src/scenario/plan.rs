@@ -137,6 +137,7 @@ impl Plan {
                 com_in_body_m: self.plant.load_com_in_body,
             },
             friction: self.spec.friction,
+            velocity_noise_std_m_s: self.spec.noise.velocity_std_m_s,
             initial_pose: self.spec.initial.pose,
             initial_twist: self.spec.initial.twist,
             dt_s: self.spec.dt_s,

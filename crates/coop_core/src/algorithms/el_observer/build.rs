@@ -49,10 +49,7 @@ impl Algorithm for ElObserverSpec {
     }
 
     fn truth(&self, setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
-        Some(Box::new(manipulation::ManipulatorTruth::new(
-            setup,
-            &self.reference,
-        )))
+        manipulation::truth(setup, &self.reference)
     }
 
     fn footprint(&self, setup: &Setup<'_>) -> Footprint {

@@ -77,6 +77,9 @@ impl Algorithm for ForceAntsSpec {
                 )));
             }
             w.extend(rotation_warning(self, setup).map(|t| Warning::new("rotation_amplified", t)));
+            w.extend(
+                noise_warning(self, setup).map(|t| Warning::new("velocity_noise_amplified", t)),
+            );
         }
         w
     }
@@ -137,6 +140,39 @@ pub fn config(spec: &ForceAntsSpec, setup: &Setup<'_>) -> ForceAntsConfig {
         leader_gain_n_s_m: spec.leader_gain_n_s_m,
         leader_max_force_n: spec.leader_max_force_n,
     }
+}
+
+/// Velocity noise reaches the consensus law through the differenced velocity in
+/// S_i = M (v_i[k] − v_i[k−1])/dt + c v_i[k−1]. Filtered by the law, f[k+1] = a f[k] + γ dt S[k]
+/// with a = 1 − γ N dt, white noise of std σ per axis leaves each robot's force with a
+/// stationary noise of std γ M σ √(2 / (1 + a)) per axis — independent of dt, and independent
+/// from robot to robot, so the forces no longer agree. Set against each robot's share
+/// c ‖v_des‖ / N of the force that holds the goal speed: above 5 % the alignment is visibly
+/// off (the 20-robot plank: 10 % at σ = 1 mm/s, forces 14° apart; 100 % at 1 cm/s). Measured:
+/// the disagreement's std is 0.0101 N against 0.0105 predicted at σ = 1 mm/s
+/// (docs/reproductions/force-ants.md).
+fn noise_warning(spec: &ForceAntsSpec, setup: &Setup<'_>) -> Option<String> {
+    let sigma = setup.velocity_noise_std_m_s;
+    if sigma <= 0.0 {
+        return None;
+    }
+    let c = config(spec, setup);
+    let a = 1.0 - c.sync_gain_per_s * c.n as f64 * c.dt_s;
+    let noise_n = c.sync_gain_per_s * c.model_mass_kg * sigma * (2.0 / (1.0 + a)).sqrt();
+    if noise_n <= 0.0 {
+        return None;
+    }
+    let share_n = setup.friction.viscous_n_s_per_m * c.v_des_m_s.norm() / c.n as f64;
+    let ratio = noise_n / share_n;
+    (ratio >= 0.05).then(|| {
+        format!(
+            "noise.velocity_std_m_s = {sigma} m/s: the consensus law differentiates the measured \
+             velocity, which leaves each robot's force with an independent noise of ≈ {noise_n:.3} N \
+             per axis (γ M σ), {:.0} % of its share of the force at the goal speed ({share_n:.3} N): \
+             the forces do not align; lower sync_gain_per_s, or use the kinematic law",
+            100.0 * ratio
+        )
+    })
 }
 
 /// The consensus law amplifies rotation where the robots stand far from the centre of mass.

@@ -50,10 +50,7 @@ impl Algorithm for PredictiveAdaptiveSpec {
     }
 
     fn truth(&self, setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
-        Some(Box::new(manipulation::ManipulatorTruth::new(
-            setup,
-            &self.reference,
-        )))
+        manipulation::truth(setup, &self.reference)
     }
 
     fn footprint(&self, _setup: &Setup<'_>) -> Footprint {
