@@ -113,6 +113,10 @@ pub enum CoreError {
     Wire(#[from] WireError),
     #[error("{0}")]
     Io(String),
+    /// A step API was asked for something it cannot do (Python: `ValueError`), e.g. an action
+    /// that is not finite; `field` names the argument.
+    #[error("{field}: {reason}")]
+    Env { field: String, reason: String },
     /// An allocation of the run's set-up failed (Python: `MemoryError`).
     #[error(transparent)]
     OutOfMemory(#[from] AllocError),

@@ -12,10 +12,11 @@ pub mod force_ants;
 pub mod franchi;
 mod manipulation;
 pub mod predictive_adaptive;
+pub mod python;
 pub mod seam;
 pub mod transport_pi;
 
-pub use seam::{Algorithm, Footprint, Launch, Launched, LoadPrior, Robots, Setup, Team};
+pub use seam::{Algorithm, External, Footprint, Launch, Launched, LoadPrior, Robots, Setup, Team};
 use serde::Serialize;
 
 /// Declares [`AlgorithmSpec`] from the table: one variant per algorithm, its section type (which
@@ -71,6 +72,8 @@ algorithm_table! {
     /// Wang & Schwager, Force-ANTS: followers align their forces with the leader's from the
     /// load's motion at their own attachment points; no messages.
     ForceAnts(force_ants::ForceAntsSpec) = "force_ants",
+    /// Agents written in Python (`coop.Agent`) or driven step by step (`coop.Env`).
+    Python(python::PythonSpec) = "python",
 }
 
 #[cfg(test)]

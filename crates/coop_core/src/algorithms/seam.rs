@@ -123,6 +123,13 @@ impl Setup<'_> {
     }
 }
 
+/// What an algorithm driven from outside the loop declares ([`Algorithm::external`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct External {
+    /// Numbers per message (0: the robots send nothing).
+    pub message_width: usize,
+}
+
 /// What the runtime must reserve for one robot of an algorithm, known before any agent exists
 /// (the memory check runs before anything is allocated).
 #[derive(Debug, Clone, Copy)]
@@ -216,6 +223,13 @@ pub trait Algorithm: Send + Sync {
     /// …and what computes them from the world at each sample (never shown to an agent).
     /// `None` when the algorithm has no truth columns.
     fn truth(&self, _setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
+        None
+    }
+
+    /// Whether this algorithm's agents are driven from outside the loop (a step API or agents
+    /// written in another language: [`crate::sim::env`]) and how wide their messages are.
+    /// `None` (the default) for an algorithm whose agents are built by [`Algorithm::launch`].
+    fn external(&self) -> Option<External> {
         None
     }
 

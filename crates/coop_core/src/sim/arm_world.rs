@@ -55,6 +55,20 @@ impl ArmWorld {
     }
 }
 
+impl ArmWorld {
+    /// The load as the plant has it now.
+    fn load_now(&self) -> BodySnapshot {
+        let l = self.plant.load();
+        BodySnapshot {
+            origin_in_world: Vector2::new(l.pose[0], l.pose[1]),
+            angle_rad: l.pose[2],
+            com_in_world: l.com_in_world,
+            v_com_in_world: Vector2::new(l.twist[0], l.twist[1]),
+            omega_rad_s: l.twist[2],
+        }
+    }
+}
+
 impl World for ArmWorld {
     fn begin_step(&mut self, _alive: &[bool], _oracle: bool) {
         // No manipulator agent is an oracle: a centralized baseline gets its data through
@@ -128,15 +142,9 @@ impl World for ArmWorld {
             s.tips.push(Vector2::new(tip[0], tip[1]));
             s.tip_vels.push(self.plant.tip_velocity(i));
         }
-        let l = self.plant.load();
-        let load = BodySnapshot {
-            origin_in_world: Vector2::new(l.pose[0], l.pose[1]),
-            angle_rad: l.pose[2],
-            com_in_world: l.com_in_world,
-            v_com_in_world: Vector2::new(l.twist[0], l.twist[1]),
-            omega_rad_s: l.twist[2],
-        };
+        let load = self.load_now();
         rec.push_payload(&load);
+        let s = &mut self.scratch;
         s.load = Some(load);
         rec.push_robots(&s.tips, &s.tip_vels, &s.forces);
         rec.push_arms(&ArmSample {
@@ -151,6 +159,14 @@ impl World for ArmWorld {
     fn recorded_state(&self) -> (&BodySnapshot, &[Vector2<f64>]) {
         let load = self.scratch.load.as_ref().expect("recorded before");
         (load, &self.scratch.tips)
+    }
+
+    fn state_now(&self, points_by_id: &mut [Vector2<f64>]) -> BodySnapshot {
+        for (i, out) in points_by_id.iter_mut().enumerate() {
+            let tip = self.plant.tip_pose(i);
+            *out = Vector2::new(tip[0], tip[1]);
+        }
+        self.load_now()
     }
 
     fn step(&mut self, io: &Io) {

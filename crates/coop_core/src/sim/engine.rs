@@ -195,33 +195,35 @@ impl Gather {
 
 /// A run in progress, for one agent type and world: everything the loop keeps between steps.
 pub(crate) struct Engine<A: Agent, W> {
-    world: W,
+    pub(super) world: W,
     /// By position.
-    agents: Vec<A>,
+    pub(super) agents: Vec<A>,
     /// Every robot's edge states, in position-CSR order.
-    edges: Vec<A::Edge>,
-    topo: Arc<Topology>,
-    router: Router<A::Msg>,
-    io: Io,
-    live: Liveness,
+    pub(super) edges: Vec<A::Edge>,
+    pub(super) topo: Arc<Topology>,
+    pub(super) router: Router<A::Msg>,
+    pub(super) io: Io,
+    pub(super) live: Liveness,
     rec: Recording,
     /// The algorithm's truth columns, when recorded.
     truth: Option<Box<dyn TruthSource>>,
     /// (n, width) by position.
     probes: Vec<f64>,
     gather: Gather,
-    layout: Layout,
+    pub(super) layout: Layout,
     width: usize,
     parallel: bool,
     dt_s: f64,
-    rounds: u32,
+    pub(super) rounds: u32,
     noise: NoiseSpec,
     every: u64,
     /// The next step to play, and the last one (recorded, not integrated past).
-    k: u64,
-    steps: u64,
+    pub(super) k: u64,
+    pub(super) steps: u64,
     tick_every: u64,
     cancelled: bool,
+    /// False: nothing is recorded (a step API that does not keep the run).
+    record: bool,
 }
 
 impl<A: Agent, W: World> Engine<A, W> {
@@ -264,6 +266,7 @@ impl<A: Agent, W: World> Engine<A, W> {
             steps: plan.steps,
             tick_every: (plan.steps / 200).max(1),
             cancelled: false,
+            record: true,
             world,
             agents,
             router,
@@ -298,10 +301,69 @@ impl<A: Agent, W: World> Engine<A, W> {
 
     /// Step k: sense, the rounds, act, record, then integrate (except after the last step).
     fn step(&mut self) -> Result<(), CoreError> {
-        let k = self.k;
-        let t_s = k as f64 * self.dt_s;
-        self.live.advance(t_s);
+        self.begin_step();
+        self.play(true)?;
+        self.end_step();
+        Ok(())
+    }
+
+    /// The time of step k.
+    pub(super) fn t_s(&self) -> f64 {
+        self.k as f64 * self.dt_s
+    }
+
+    /// Whether step k is recorded (then probes and measured velocities are kept).
+    fn recorded(&self) -> bool {
+        self.record && (self.k % self.every == 0 || self.k == self.steps)
+    }
+
+    /// Stops (or resumes) recording from the next step on.
+    pub(super) fn set_recording(&mut self, on: bool) {
+        self.record = on;
+    }
+
+    /// Opens step k: who is alive, and the world's state read once.
+    pub(super) fn begin_step(&mut self) {
+        self.live.advance(self.t_s());
         self.world.begin_step(&self.live.alive, A::ORACLE);
+    }
+
+    /// Every live robot senses (without its rounds): for a step whose rounds are played later
+    /// by [`Engine::play`] with `sense = false`.
+    pub(super) fn sense_all(&mut self) {
+        let step = Step {
+            world: &self.world,
+            topo: &self.topo,
+            k: self.k,
+            t_s: self.t_s(),
+            noise: &self.noise,
+            recorded: self.recorded(),
+            width: self.width,
+        };
+        let alive = &self.live.alive;
+        let items = split_units(
+            step.topo,
+            self.width,
+            &mut self.agents,
+            &mut self.edges,
+            &mut self.io,
+            &mut self.probes,
+        );
+        let body = |mut u: UnitItem<'_, A>| {
+            for local in 0..u.agents.len() {
+                u.sense(&step, local, alive[u.start + local]);
+            }
+        };
+        if self.parallel && items.len() > 1 {
+            items.into_par_iter().for_each(body);
+        } else {
+            items.into_iter().for_each(body);
+        }
+    }
+
+    /// The rounds of step k and the act (sensing in the first pass when `sense`).
+    pub(super) fn play(&mut self, sense: bool) -> Result<(), CoreError> {
+        let (k, t_s) = (self.k, self.t_s());
         let (width, parallel, rounds) = (self.width, self.parallel, self.rounds);
         let step = Step {
             world: &self.world,
@@ -309,10 +371,9 @@ impl<A: Agent, W: World> Engine<A, W> {
             k,
             t_s,
             noise: &self.noise,
-            recorded: k % self.every == 0 || k == self.steps,
+            recorded: self.recorded(),
             width,
         };
-        let recorded = step.recorded;
         let alive = &self.live.alive;
         if rounds == 0 {
             let items = split_units(
@@ -326,7 +387,9 @@ impl<A: Agent, W: World> Engine<A, W> {
             let body = |mut u: UnitItem<'_, A>| {
                 for local in 0..u.agents.len() {
                     let a = alive[u.start + local];
-                    u.sense(&step, local, a);
+                    if sense {
+                        u.sense(&step, local, a);
+                    }
                     u.act(&step, local, a);
                 }
             };
@@ -338,7 +401,7 @@ impl<A: Agent, W: World> Engine<A, W> {
         }
         for r in 0..rounds {
             let g = k * u64::from(rounds) + u64::from(r);
-            let (first, last) = (r == 0, r + 1 == rounds);
+            let (first, last) = (r == 0 && sense, r + 1 == rounds);
             let items = split_units(
                 &self.topo,
                 width,
@@ -363,7 +426,14 @@ impl<A: Agent, W: World> Engine<A, W> {
                     }
                 })?;
         }
-        if recorded {
+        Ok(())
+    }
+
+    /// Closes step k: records it if it is a recorded step, integrates (except after the last
+    /// step) and moves to step k + 1.
+    pub(super) fn end_step(&mut self) {
+        let (k, t_s, width) = (self.k, self.t_s(), self.width);
+        if self.recorded() {
             let layout = &self.layout;
             let g = &mut self.gather;
             let alive_id = Gather::by_id(layout, &mut g.alive, &self.live.alive, 1);
@@ -394,7 +464,6 @@ impl<A: Agent, W: World> Engine<A, W> {
             self.world.step(&self.io);
         }
         self.k += 1;
-        Ok(())
     }
 
     /// Agents with their edge states, in id order.

@@ -8,6 +8,7 @@
 
 mod arm_world;
 mod engine;
+pub mod env;
 mod io;
 pub mod memory;
 mod payload_world;
@@ -130,6 +131,9 @@ pub(crate) trait World: Sync {
     fn record(&mut self, rec: &mut Recording, io: &io::Io);
     /// What `record` just wrote, for the truth: the load and every robot's point, in id order.
     fn recorded_state(&self) -> (&BodySnapshot, &[Vector2<f64>]);
+    /// The load now (as `begin_step` read it) and every robot's point (contact point or tool
+    /// tip) written into `points_by_id`: the global view of a step API, never an agent's.
+    fn state_now(&self, points_by_id: &mut [Vector2<f64>]) -> BodySnapshot;
     /// Applies every robot's command over the control step and advances the world.
     fn step(&mut self, io: &io::Io);
     /// Mass and inertia (about its centre of mass) of what the robots move, as the physics

@@ -147,6 +147,13 @@ impl World for PayloadWorld {
         (&self.snap, &self.points)
     }
 
+    fn state_now(&self, points_by_id: &mut [Vector2<f64>]) -> BodySnapshot {
+        for (id, out) in points_by_id.iter_mut().enumerate() {
+            *out = self.point(self.layout.pos_of(id as u32));
+        }
+        self.snap
+    }
+
     fn step(&mut self, io: &Io) {
         if !self.plant.physics() {
             // The load moves at its constant twist; the forces act on nothing.

@@ -37,6 +37,8 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+mod peek;
+
 /// The round being played.
 #[derive(Debug, Clone, Copy)]
 struct RoundState {
@@ -607,7 +609,9 @@ impl<M: Message> Router<M> {
         items: Vec<U>,
         body: impl Fn(&RoundView<'_, M>, &mut UnitPort<'_, M>, U) + Sync,
     ) -> Result<(), crate::error::CoreError> {
-        self.begin(now, t_s, false)?;
+        if !self.peeked(now) {
+            self.begin(now, t_s, false)?;
+        }
         self.units(parallel, items, body);
         self.end();
         if let Some(e) = self.take_route_error() {

@@ -1,0 +1,516 @@
+//! A batch of copies of one scenario, stepped together (see [`super`] for the semantics).
+
+use super::copy::{ActRows, Driven, ObsRows, build};
+use super::{EnvShape, MAX_MESSAGE_WIDTH, copy_seed};
+use crate::error::CoreError;
+use crate::scenario::Plan;
+use crate::sim::{Notes, RunOutput, pool_for, reports};
+use crate::warning::Warning;
+use nalgebra::Vector2;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// The messages of an action: none, one per robot for all its neighbours, or one per
+/// (robot, neighbour slot). `send` masks which are sent (all when `None`).
+#[derive(Debug, Clone, Copy)]
+pub enum Messages<'a> {
+    None,
+    /// `values`: (copies, n, width); `send`: (copies, n).
+    Broadcast {
+        values: &'a [f64],
+        send: Option<&'a [bool]>,
+    },
+    /// `values`: (copies, n, slots, width); `send`: (copies, n, slots).
+    PerNeighbor {
+        values: &'a [f64],
+        send: Option<&'a [bool]>,
+    },
+}
+
+/// Every copy's actions: `command` (copies, n, command width) and the messages.
+#[derive(Debug, Clone, Copy)]
+pub struct Actions<'a> {
+    pub command: &'a [f64],
+    pub messages: Messages<'a>,
+}
+
+/// Where observations are written: `sensors` (copies, n, sensor width), `inbox` (copies, n,
+/// slots, width), `inbox_mask` (copies, n, slots), `alive` (copies, n).
+pub struct Observations<'a> {
+    pub sensors: &'a mut [f64],
+    pub inbox: &'a mut [f64],
+    pub inbox_mask: &'a mut [bool],
+    pub alive: &'a mut [bool],
+}
+
+/// Per copy: the step observed (k, t = k·dt), whether it is the run's last (t = duration: the
+/// episode is truncated), and whether this call reset the copy (its actions were not used).
+pub struct StepInfo<'a> {
+    pub step: &'a mut [u64],
+    pub truncated: &'a mut [bool],
+    pub reset: &'a mut [bool],
+}
+
+struct Copy {
+    run: Box<dyn Driven>,
+    episode: u64,
+    notes: Notes,
+    /// The last step was played: the copy waits for a reset.
+    over: bool,
+}
+
+/// B copies of one scenario whose robots are driven from outside ([`super`]).
+pub struct EnvBatch {
+    plan: Plan,
+    shape: EnvShape,
+    copies: Vec<Copy>,
+    base_seed: u64,
+    record: bool,
+    autoreset: bool,
+    pool: Option<Arc<rayon::ThreadPool>>,
+    /// (n, slots) neighbour ids, −1 past a robot's degree.
+    neighbors: Vec<i64>,
+    warnings: Vec<Warning>,
+    num_copies: usize,
+}
+
+/// `n·width` per copy, checked.
+fn per_copy(field: &str, got: usize, copies: usize, per: usize) -> Result<(), CoreError> {
+    if got == copies * per {
+        Ok(())
+    } else {
+        Err(CoreError::Env {
+            field: field.into(),
+            reason: format!("needs {copies}×{per} values, got {got}"),
+        })
+    }
+}
+
+impl EnvBatch {
+    /// `copies` copies of `plan` (whose algorithm must be driven from outside:
+    /// [`crate::algorithms::Algorithm::external`]). `record`: keep each copy's recording for
+    /// [`EnvBatch::finish`]. `autoreset`: a copy whose episode ended is reset by the next
+    /// `step` (its actions then unused), instead of refusing to step. `threads`: 0 one per
+    /// core, 1 serial. Call [`EnvBatch::reset`] before the first step.
+    pub fn new(
+        plan: Plan,
+        copies: usize,
+        record: bool,
+        autoreset: bool,
+        threads: u32,
+    ) -> Result<Self, CoreError> {
+        let algorithm = plan.spec.algorithm.algorithm();
+        let Some(external) = algorithm.external() else {
+            return Err(CoreError::Env {
+                field: "scenario.algorithm.kind".into(),
+                reason: format!(
+                    "\"{}\" builds its own agents; an environment drives robots whose agents \
+                     come from outside (kind \"python\")",
+                    plan.spec.algorithm.kind()
+                ),
+            });
+        };
+        if copies == 0 {
+            return Err(CoreError::Env {
+                field: "num_envs".into(),
+                reason: "needs at least one copy".into(),
+            });
+        }
+        debug_assert!(external.message_width <= MAX_MESSAGE_WIDTH);
+        let n = plan.n();
+        let dof = plan.arms.as_ref().map_or(0, |a| {
+            a.robots.iter().map(|m| m.arm.dof()).max().unwrap_or(0)
+        });
+        let slots = (0..n as u32)
+            .map(|i| plan.graph.degree(i))
+            .max()
+            .unwrap_or(0);
+        let shape = EnvShape {
+            n,
+            slots,
+            message_width: external.message_width,
+            sensor_width: if dof > 0 { 3 * dof + 3 } else { 4 },
+            command_width: if dof > 0 { dof } else { 2 },
+            dof,
+        };
+        let mut neighbors = vec![-1i64; n * slots];
+        for i in 0..n {
+            for (s, &j) in plan.graph.neighbors(i as u32).iter().enumerate() {
+                neighbors[i * slots + s] = i64::from(j);
+            }
+        }
+        let pool = if threads == 1 || copies == 1 {
+            None
+        } else {
+            Some(pool_for(threads)?)
+        };
+        let mut warnings = algorithm.warnings(&plan.setup());
+        warnings.extend(reports::scenario_warnings(&plan));
+        Ok(Self {
+            base_seed: plan.spec.seed,
+            shape,
+            copies: Vec::new(),
+            num_copies: copies,
+            record,
+            autoreset,
+            pool,
+            neighbors,
+            warnings,
+            plan,
+        })
+    }
+
+    #[must_use]
+    pub fn shape(&self) -> EnvShape {
+        self.shape
+    }
+
+    #[must_use]
+    pub fn num_copies(&self) -> usize {
+        self.num_copies
+    }
+
+    /// (n, slots) neighbour ids of each robot's inbox slots, −1 past its degree.
+    #[must_use]
+    pub fn neighbors(&self) -> &[i64] {
+        &self.neighbors
+    }
+
+    /// The plan every copy is built from (its seed is the scenario's).
+    #[must_use]
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// What the scenario and its algorithm warn about (once for the batch).
+    #[must_use]
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+
+    /// Whether copy `b` has been reset and not yet played its last step.
+    #[must_use]
+    pub fn running(&self, b: usize) -> bool {
+        self.copies.get(b).is_some_and(|c| !c.over)
+    }
+
+    fn check_obs(&self, obs: &Observations<'_>, info: &StepInfo<'_>) -> Result<(), CoreError> {
+        let (b, sh) = (self.num_copies, &self.shape);
+        per_copy(
+            "observations.sensors",
+            obs.sensors.len(),
+            b,
+            sh.n * sh.sensor_width,
+        )?;
+        per_copy(
+            "observations.inbox",
+            obs.inbox.len(),
+            b,
+            sh.n * sh.slots * sh.message_width,
+        )?;
+        per_copy(
+            "observations.inbox_mask",
+            obs.inbox_mask.len(),
+            b,
+            sh.n * sh.slots,
+        )?;
+        per_copy("observations.alive", obs.alive.len(), b, sh.n)?;
+        per_copy("info.step", info.step.len(), b, 1)?;
+        per_copy("info.truncated", info.truncated.len(), b, 1)?;
+        per_copy("info.reset", info.reset.len(), b, 1)
+    }
+
+    /// Starts a new episode in every copy (`seed`: the new base seed; `None` keeps it and
+    /// continues each copy's episode count) and observes its first step.
+    pub fn reset(
+        &mut self,
+        seed: Option<u64>,
+        obs: Observations<'_>,
+        info: StepInfo<'_>,
+    ) -> Result<(), CoreError> {
+        self.check_obs(&obs, &info)?;
+        let next: Vec<u64> = match seed {
+            Some(s) => {
+                self.base_seed = s;
+                vec![0; self.num_copies]
+            }
+            None => (0..self.num_copies)
+                .map(|b| self.copies.get(b).map_or(0, |c| c.episode + 1))
+                .collect(),
+        };
+        self.copies.clear();
+        self.copies.reserve_exact(self.num_copies);
+        for (b, &episode) in next.iter().enumerate() {
+            let copy = self.build_copy(b, episode)?;
+            self.copies.push(copy);
+        }
+        let all = vec![true; self.num_copies];
+        self.for_each(None, obs, info, &all)
+    }
+
+    fn build_copy(&self, b: usize, episode: u64) -> Result<Copy, CoreError> {
+        let mut plan = self.plan.clone();
+        plan.spec.seed = copy_seed(self.base_seed, b as u64, episode);
+        let notes = Notes::default();
+        Ok(Copy {
+            run: build(&plan, self.record, &notes)?,
+            episode,
+            notes,
+            over: false,
+        })
+    }
+
+    /// Refuses actions that are not finite or not shaped for the batch, before any copy moves.
+    fn check_actions(&self, act: &Actions<'_>) -> Result<(), CoreError> {
+        let (b, sh) = (self.num_copies, &self.shape);
+        per_copy(
+            "actions.command",
+            act.command.len(),
+            b,
+            sh.n * sh.command_width,
+        )?;
+        let finite = |field: &str, v: &[f64], per: usize| -> Result<(), CoreError> {
+            match v.iter().position(|x| !x.is_finite()) {
+                None => Ok(()),
+                Some(at) => Err(CoreError::Env {
+                    field: field.into(),
+                    reason: format!(
+                        "not finite ({}) at copy {}, robot {}",
+                        v[at],
+                        at / (sh.n * per).max(1),
+                        (at / per.max(1)) % sh.n.max(1)
+                    ),
+                }),
+            }
+        };
+        finite("actions.command", act.command, sh.command_width)?;
+        let (values, send, per, send_per) = match act.messages {
+            Messages::None => return Ok(()),
+            Messages::Broadcast { values, send } => (values, send, sh.message_width, 1),
+            Messages::PerNeighbor { values, send } => {
+                (values, send, sh.slots * sh.message_width, sh.slots)
+            }
+        };
+        if sh.message_width == 0 {
+            return Err(CoreError::Env {
+                field: "actions.message".into(),
+                reason: "the scenario's algorithm.message_width is 0: its robots send nothing"
+                    .into(),
+            });
+        }
+        per_copy("actions.message", values.len(), b, sh.n * per)?;
+        if let Some(s) = send {
+            per_copy("actions.send", s.len(), b, sh.n * send_per)?;
+        }
+        finite("actions.message", values, per)
+    }
+
+    /// Plays one step of every copy with `act` and observes the next. A copy whose last step
+    /// was observed (`truncated`) is reset instead when `autoreset`; otherwise its last step is
+    /// played (recorded, not integrated) and it refuses further steps until a reset.
+    pub fn step(
+        &mut self,
+        act: Actions<'_>,
+        obs: Observations<'_>,
+        info: StepInfo<'_>,
+    ) -> Result<(), CoreError> {
+        self.check_obs(&obs, &info)?;
+        self.check_actions(&act)?;
+        if self.copies.len() != self.num_copies {
+            return Err(CoreError::Env {
+                field: "step".into(),
+                reason: "call reset() before the first step".into(),
+            });
+        }
+        let mut fresh = vec![false; self.num_copies];
+        for (b, f) in fresh.iter_mut().enumerate() {
+            let c = &self.copies[b];
+            if c.over || (self.autoreset && c.run.k() == c.run.last()) {
+                if !self.autoreset {
+                    return Err(CoreError::Env {
+                        field: "step".into(),
+                        reason: format!(
+                            "copy {b} has played its last step (t = duration): reset() first"
+                        ),
+                    });
+                }
+                let episode = c.episode + 1;
+                self.copies[b] = self.build_copy(b, episode)?;
+                *f = true;
+            }
+        }
+        self.for_each(Some(act), obs, info, &fresh)
+    }
+
+    /// Every copy: acts (unless `fresh`), then observes (unless it has just played its last
+    /// step), in parallel.
+    fn for_each(
+        &mut self,
+        act: Option<Actions<'_>>,
+        obs: Observations<'_>,
+        info: StepInfo<'_>,
+        fresh: &[bool],
+    ) -> Result<(), CoreError> {
+        let sh = self.shape;
+        let (n, s_w, k_n, m_w, c_w) = (
+            sh.n,
+            sh.sensor_width,
+            sh.slots,
+            sh.message_width,
+            sh.command_width,
+        );
+        fn split(v: &[f64], per: usize, b: usize) -> &[f64] {
+            &v[b * per..(b + 1) * per]
+        }
+        let work = self
+            .copies
+            .iter_mut()
+            .zip(
+                obs.sensors
+                    .chunks_mut((n * s_w).max(1))
+                    .chain(std::iter::repeat_with(|| &mut [][..])),
+            )
+            .zip(
+                obs.inbox
+                    .chunks_mut((n * k_n * m_w).max(1))
+                    .chain(std::iter::repeat_with(|| &mut [][..])),
+            )
+            .zip(
+                obs.inbox_mask
+                    .chunks_mut((n * k_n).max(1))
+                    .chain(std::iter::repeat_with(|| &mut [][..])),
+            )
+            .zip(obs.alive.chunks_mut(n.max(1)))
+            .zip(
+                info.step
+                    .iter_mut()
+                    .zip(info.truncated.iter_mut())
+                    .zip(info.reset.iter_mut()),
+            )
+            .enumerate()
+            .map(
+                |(b, (((((c, sensors), inbox), inbox_mask), alive), ((step, trunc), reset)))| {
+                    (
+                        b,
+                        c,
+                        ObsRows {
+                            sensors,
+                            inbox,
+                            inbox_mask,
+                            alive,
+                        },
+                        step,
+                        trunc,
+                        reset,
+                    )
+                },
+            )
+            .collect::<Vec<_>>();
+        let body = |(b, c, rows, step, trunc, reset): (
+            usize,
+            &mut Copy,
+            ObsRows<'_>,
+            &mut u64,
+            &mut bool,
+            &mut bool,
+        )|
+         -> Result<(), CoreError> {
+            *reset = fresh[b];
+            if let (Some(a), false) = (act, fresh[b]) {
+                let messages = match a.messages {
+                    super::Messages::None => super::Messages::None,
+                    super::Messages::Broadcast { values, send } => super::Messages::Broadcast {
+                        values: split(values, n * m_w, b),
+                        send: send.map(|s| &s[b * n..(b + 1) * n]),
+                    },
+                    super::Messages::PerNeighbor { values, send } => super::Messages::PerNeighbor {
+                        values: split(values, n * k_n * m_w, b),
+                        send: send.map(|s| &s[b * n * k_n..(b + 1) * n * k_n]),
+                    },
+                };
+                let rows = ActRows {
+                    command: split(a.command, n * c_w, b),
+                    messages,
+                };
+                c.run.act(&sh, &rows)?;
+            }
+            if c.run.k() > c.run.last() {
+                c.over = true;
+            } else {
+                c.run.observe(&sh, rows)?;
+            }
+            *step = c.run.k();
+            *trunc = c.run.k() >= c.run.last();
+            Ok(())
+        };
+        let results: Vec<Result<(), CoreError>> = match &self.pool {
+            Some(pool) => pool.install(|| work.into_par_iter().map(body).collect()),
+            None => work.into_iter().map(body).collect(),
+        };
+        results.into_iter().collect()
+    }
+
+    /// The global view of copy `b` now (never part of an observation): the load's pose
+    /// (x, y, θ of its frame), its twist (v_com x, y, ω), each robot's point (n, 2) and last
+    /// command (n, command width), written into the slices given.
+    pub fn state(
+        &self,
+        b: usize,
+        pose: &mut [f64; 3],
+        twist: &mut [f64; 3],
+        points: &mut [f64],
+        command: &mut [f64],
+    ) -> Result<(), CoreError> {
+        let c = self.copies.get(b).ok_or_else(|| CoreError::Env {
+            field: "state".into(),
+            reason: format!("no copy {b} (reset() first; {} copies)", self.num_copies),
+        })?;
+        let n = self.shape.n;
+        per_copy("state.points", points.len(), 1, n * 2)?;
+        per_copy(
+            "state.command",
+            command.len(),
+            1,
+            n * self.shape.command_width,
+        )?;
+        let mut pts = vec![Vector2::zeros(); n];
+        let load = c.run.state(&self.shape, &mut pts, command);
+        for (i, p) in pts.iter().enumerate() {
+            points[2 * i] = p.x;
+            points[2 * i + 1] = p.y;
+        }
+        *pose = [
+            load.origin_in_world.x,
+            load.origin_in_world.y,
+            load.angle_rad,
+        ];
+        *twist = [
+            load.v_com_in_world.x,
+            load.v_com_in_world.y,
+            load.omega_rad_s,
+        ];
+        Ok(())
+    }
+
+    /// Copy `b`'s run so far (its recording, counters and warnings), leaving it to be reset.
+    pub fn finish(&mut self, b: usize) -> Result<RunOutput, CoreError> {
+        if b >= self.copies.len() {
+            return Err(CoreError::Env {
+                field: "finish".into(),
+                reason: format!("no copy {b} (reset() first; {} copies)", self.num_copies),
+            });
+        }
+        let episode = self.copies[b].episode;
+        let fresh = self.build_copy(b, episode)?;
+        let done = std::mem::replace(&mut self.copies[b], fresh);
+        let mut out = done.run.finish();
+        out.warnings.extend(self.warnings.iter().cloned());
+        let mut notes = done
+            .notes
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        out.warnings.append(&mut notes);
+        self.copies[b].over = true;
+        Ok(out)
+    }
+}
