@@ -15,6 +15,8 @@ numpy arrays off the :class:`Result`::
 """
 
 from . import algorithms, analysis, graph, robots
+from .agents import Agent, Context, Inbox, Local, Outbox
+from .env import Env
 from ._coop import __version__
 from .errors import CoopError, InternalError, NotRecorded, ResultFormatError, RouteError, ScenarioError, WireError
 from .result import NetworkStats, Result, RunWarning, load, record_columns
@@ -22,7 +24,7 @@ from .runner import ProgressBar, run, sweep
 from .scenario import Box, Channel, Crash, Friction, Grasp, LinkFailure, Noise, Payload, Record, Scenario, Wall, scenario_schema
 
 __all__ = [
-    "Box", "Channel", "CoopError", "Crash", "Friction", "Grasp", "InternalError", "LinkFailure",
+    "Agent", "Box", "Context", "Env", "Inbox", "Local", "Outbox", "Channel", "CoopError", "Crash", "Friction", "Grasp", "InternalError", "LinkFailure",
     "NetworkStats", "Noise", "NotRecorded", "Payload", "ProgressBar", "Record", "Result", "ResultFormatError",
     "RouteError", "RunWarning", "Scenario",
     "ScenarioError", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",

@@ -66,14 +66,24 @@ class ProgressBar:
         return True
 
 
-def run(scenario: ScenarioLike, progress: Union[bool, Callable[[int, int], Any], None] = None) -> Result:
+def run(scenario: ScenarioLike, progress: Union[bool, Callable[[int, int], Any], None] = None,
+        agents: Any = None) -> Result:
     """Validates and runs a scenario (a :class:`Scenario`, a dict, or a TOML/JSON file path).
+
+    ``agents``: run :class:`coop.Agent` objects written in Python instead of the scenario's
+    algorithm (a list of n agents, an Agent class, or a callable ``context -> agent``; see
+    :mod:`coop.agents`); a scenario whose algorithm is ``python`` runs its ``algorithm.agent``
+    class without this argument. ``progress`` does not apply to them.
 
     The GIL is released while the Rust core runs. ``progress``: ``True`` draws a bar on stderr,
     a callable gets ``(done_steps, total_steps)`` and may return ``False`` to cancel, ``None``
     draws the bar only for long runs on a terminal. Ctrl-C cancels cleanly. Bad input raises
     :class:`coop.ScenarioError` before anything runs."""
     d = _as_dict(scenario)
+    from .agents import is_outside, run_agents
+
+    if agents is not None or is_outside(d):
+        return run_agents(d, agents)
     cb: Callable[[int, int], Any] | None
     if progress is None:
         cb = ProgressBar(str(d.get("name") or "coop")) if sys.stderr.isatty() and _robot_steps(d) > 2e6 else None

@@ -35,6 +35,7 @@ pub fn core_err(py: Python<'_>, e: CoreError) -> PyErr {
         CoreError::Route(_) => raise(py, "RouteError", msg),
         CoreError::Wire(_) => raise(py, "WireError", msg),
         CoreError::Io(_) => raise(py, "CoopError", msg),
+        CoreError::Env { .. } => pyo3::exceptions::PyValueError::new_err(msg),
         // Python's own: what `except MemoryError` catches, and what a failed numpy
         // allocation raises too.
         CoreError::OutOfMemory(_) => PyMemoryError::new_err(msg),

@@ -6,6 +6,7 @@
 
 mod batch;
 mod depy;
+mod env;
 mod errors;
 mod input;
 mod progress;
@@ -142,6 +143,7 @@ fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WIRE_VERSION", coop_core::net::wire::WIRE_VERSION)?;
     m.add("MAX_THREADS", coop_core::scenario::MAX_THREADS)?;
     m.add_class::<results::RunMeta>()?;
+    m.add_class::<env::EnvCore>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(results::record_columns, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_schema, m)?)?;

@@ -14,8 +14,9 @@ from .franchi import FRANCHI_NOISY, Franchi
 from .el_observer import ElObserver
 from .predictive_adaptive import PredictiveAdaptive
 from .force_ants import ForceAnts
+from .python import Python
 
 __all__ = [
     "FRANCHI_NOISY", "Consensus", "ElObserver", "Entry", "ForceAnts", "Franchi", "Move", "Paper", "PredictiveAdaptive",
-    "TransportPI", "entries", "entry", "papers", "register",
+    "Python", "TransportPI", "entries", "entry", "papers", "register",
 ]

@@ -1,0 +1,321 @@
+//! `coop._coop.EnvCore`: the step API of `coop_core::sim::env` over numpy arrays. Every call
+//! takes whole-batch arrays and returns new ones (moved from Rust, not copied); the stepping
+//! itself runs with the GIL released. `coop.Env` (Python) wraps it with rewards and rendering.
+
+use crate::errors::{Failure, guard};
+use crate::results;
+use coop_core::error::CoreError;
+use coop_core::scenario::Plan;
+use coop_core::sim::env::{Actions, EnvBatch, EnvShape, Messages, Observations, StepInfo};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::sync::Mutex;
+
+#[pyclass(module = "coop._coop")]
+pub struct EnvCore {
+    batch: Mutex<EnvBatch>,
+    shape: EnvShape,
+    copies: usize,
+}
+
+/// One call's outputs, owned until they are moved into numpy arrays.
+struct Out {
+    sensors: Vec<f64>,
+    inbox: Vec<f64>,
+    mask: Vec<bool>,
+    alive: Vec<bool>,
+    step: Vec<u64>,
+    trunc: Vec<bool>,
+    reset: Vec<bool>,
+}
+
+impl Out {
+    fn new(b: usize, s: &EnvShape) -> Self {
+        Self {
+            sensors: vec![0.0; b * s.n * s.sensor_width],
+            inbox: vec![0.0; b * s.n * s.slots * s.message_width],
+            mask: vec![false; b * s.n * s.slots],
+            alive: vec![false; b * s.n],
+            step: vec![0; b],
+            trunc: vec![false; b],
+            reset: vec![false; b],
+        }
+    }
+
+    fn views(&mut self) -> (Observations<'_>, StepInfo<'_>) {
+        (
+            Observations {
+                sensors: &mut self.sensors,
+                inbox: &mut self.inbox,
+                inbox_mask: &mut self.mask,
+                alive: &mut self.alive,
+            },
+            StepInfo {
+                step: &mut self.step,
+                truncated: &mut self.trunc,
+                reset: &mut self.reset,
+            },
+        )
+    }
+
+    /// (sensors, inbox, inbox_mask, alive, step, truncated, reset) shaped for the batch.
+    fn into_py<'py>(
+        self,
+        py: Python<'py>,
+        b: usize,
+        s: &EnvShape,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = s.n;
+        let items: Vec<Bound<'py, PyAny>> = vec![
+            self.sensors
+                .into_pyarray(py)
+                .reshape(vec![b, n, s.sensor_width])?
+                .into_any(),
+            self.inbox
+                .into_pyarray(py)
+                .reshape(vec![b, n, s.slots, s.message_width])?
+                .into_any(),
+            self.mask
+                .into_pyarray(py)
+                .reshape(vec![b, n, s.slots])?
+                .into_any(),
+            self.alive.into_pyarray(py).reshape(vec![b, n])?.into_any(),
+            self.step.into_pyarray(py).into_any(),
+            self.trunc.into_pyarray(py).into_any(),
+            self.reset.into_pyarray(py).into_any(),
+        ];
+        PyTuple::new(py, items)
+    }
+}
+
+fn shape_err(name: &str, want: &str, got: &[usize]) -> PyErr {
+    PyValueError::new_err(format!("{name}: expected shape {want}, got {got:?}"))
+}
+
+/// A C-contiguous array's data, or an error naming the argument.
+fn data<'a, T: numpy::Element>(name: &str, a: &'a PyReadonlyArrayDyn<'_, T>) -> PyResult<&'a [T]> {
+    a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name}: must be a C-contiguous array")))
+}
+
+fn run_core<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> Result<T, CoreError> + Send,
+) -> PyResult<T> {
+    py.detach(|| guard(f))
+        .map_err(|e: Failure| e.into_pyerr(py))
+}
+
+#[pymethods]
+impl EnvCore {
+    #[new]
+    #[pyo3(signature = (scenario, num_envs=1, record=false, autoreset=true, threads=0))]
+    fn new(
+        py: Python<'_>,
+        scenario: &Bound<'_, PyAny>,
+        num_envs: usize,
+        record: bool,
+        autoreset: bool,
+        threads: u32,
+    ) -> PyResult<Self> {
+        let spec = crate::input::spec_from(scenario).map_err(|e| e.into_pyerr(py))?;
+        let batch =
+            guard(|| EnvBatch::new(Plan::build(spec)?, num_envs, record, autoreset, threads))
+                .map_err(|e| e.into_pyerr(py))?;
+        Ok(Self {
+            shape: batch.shape(),
+            copies: num_envs,
+            batch: Mutex::new(batch),
+        })
+    }
+
+    /// {"num_envs", "n", "slots", "message_width", "sensor_width", "command_width", "dof"}.
+    #[getter]
+    fn shape<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let s = &self.shape;
+        d.set_item("num_envs", self.copies)?;
+        d.set_item("n", s.n)?;
+        d.set_item("slots", s.slots)?;
+        d.set_item("message_width", s.message_width)?;
+        d.set_item("sensor_width", s.sensor_width)?;
+        d.set_item("command_width", s.command_width)?;
+        d.set_item("dof", s.dof)?;
+        Ok(d)
+    }
+
+    /// (n, slots) neighbour ids of each robot's inbox slots, −1 past its degree.
+    #[getter]
+    fn neighbors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = self.lock()?.neighbors().to_vec();
+        Ok(v.into_pyarray(py)
+            .reshape(vec![self.shape.n, self.shape.slots])?
+            .into_any())
+    }
+
+    /// The scenario's (normalized) dict, as every copy runs it (its seed is the base seed).
+    #[getter]
+    fn scenario<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(pythonize::pythonize(py, &self.lock()?.plan().spec)?)
+    }
+
+    /// Whether copy `copy` has been reset and has not yet played its last step.
+    #[pyo3(signature = (copy=0))]
+    fn running(&self, copy: usize) -> PyResult<bool> {
+        Ok(self.lock()?.running(copy))
+    }
+
+    /// [(code, robots, text)] the scenario and its algorithm warn about.
+    fn warnings(&self) -> PyResult<Vec<(String, Vec<u32>, String)>> {
+        Ok(self
+            .lock()?
+            .warnings()
+            .iter()
+            .map(|w| (w.code.to_string(), w.robots.clone(), w.text.clone()))
+            .collect())
+    }
+
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyTuple>> {
+        let mut out = Out::new(self.copies, &self.shape);
+        let mut batch = self.lock()?;
+        let b = &mut *batch;
+        let out = run_core(py, || {
+            let (o, i) = out.views();
+            b.reset(seed, o, i)?;
+            Ok(out)
+        })?;
+        out.into_py(py, self.copies, &self.shape)
+    }
+
+    /// `command` (B, n, command_width); `message` (B, n, W) for one message to every neighbour
+    /// or (B, n, slots, W) for one per neighbour slot; `send` (B, n) or (B, n, slots) masks
+    /// which are sent (all when absent).
+    #[pyo3(signature = (command, message=None, send=None))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        command: PyReadonlyArrayDyn<'py, f64>,
+        message: Option<PyReadonlyArrayDyn<'py, f64>>,
+        send: Option<PyReadonlyArrayDyn<'py, bool>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let s = self.shape;
+        let (b, n) = (self.copies, s.n);
+        if command.shape() != [b, n, s.command_width] {
+            return Err(shape_err(
+                "command",
+                &format!(
+                    "(num_envs, n, command_width) = ({b}, {n}, {})",
+                    s.command_width
+                ),
+                command.shape(),
+            ));
+        }
+        let c = data("command", &command)?;
+        let m = message.as_ref().map(|m| data("message", m)).transpose()?;
+        let sd = send.as_ref().map(|x| data("send", x)).transpose()?;
+        let per_neighbor = match &message {
+            None => None,
+            Some(m) if m.shape() == [b, n, s.message_width] => Some(false),
+            Some(m) if m.shape() == [b, n, s.slots, s.message_width] => Some(true),
+            Some(m) => {
+                return Err(shape_err(
+                    "message",
+                    &format!(
+                        "(num_envs, n, message_width) = ({b}, {n}, {w}) or (num_envs, n, slots, \
+                         message_width) = ({b}, {n}, {k}, {w})",
+                        w = s.message_width,
+                        k = s.slots
+                    ),
+                    m.shape(),
+                ));
+            }
+        };
+        if let (Some(x), Some(per)) = (&send, per_neighbor) {
+            let want: &[usize] = if per { &[b, n, s.slots] } else { &[b, n] };
+            if x.shape() != want {
+                return Err(shape_err("send", &format!("{want:?}"), x.shape()));
+            }
+        } else if send.is_some() {
+            return Err(PyValueError::new_err("send: given without a message"));
+        }
+        let messages = match (m, per_neighbor) {
+            (Some(values), Some(false)) => Messages::Broadcast { values, send: sd },
+            (Some(values), Some(true)) => Messages::PerNeighbor { values, send: sd },
+            _ => Messages::None,
+        };
+        let mut out = Out::new(b, &s);
+        let mut batch = self.lock()?;
+        let bt = &mut *batch;
+        let out = run_core(py, || {
+            let (o, i) = out.views();
+            bt.step(
+                Actions {
+                    command: c,
+                    messages,
+                },
+                o,
+                i,
+            )?;
+            Ok(out)
+        })?;
+        out.into_py(py, b, &s)
+    }
+
+    /// The global view (never in an observation): {"pose": (B, 3), "twist": (B, 3),
+    /// "points": (B, n, 2), "command": (B, n, command_width)}.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.shape;
+        let b = self.copies;
+        let mut pose = vec![0.0; b * 3];
+        let mut twist = vec![0.0; b * 3];
+        let mut points = vec![0.0; b * s.n * 2];
+        let mut command = vec![0.0; b * s.n * s.command_width];
+        let batch = self.lock()?;
+        for c in 0..b {
+            let mut p = [0.0; 3];
+            let mut t = [0.0; 3];
+            batch
+                .state(
+                    c,
+                    &mut p,
+                    &mut t,
+                    &mut points[c * s.n * 2..(c + 1) * s.n * 2],
+                    &mut command[c * s.n * s.command_width..(c + 1) * s.n * s.command_width],
+                )
+                .map_err(|e| crate::errors::core_err(py, e))?;
+            pose[c * 3..c * 3 + 3].copy_from_slice(&p);
+            twist[c * 3..c * 3 + 3].copy_from_slice(&t);
+        }
+        let d = PyDict::new(py);
+        d.set_item("pose", pose.into_pyarray(py).reshape(vec![b, 3])?)?;
+        d.set_item("twist", twist.into_pyarray(py).reshape(vec![b, 3])?)?;
+        d.set_item("points", points.into_pyarray(py).reshape(vec![b, s.n, 2])?)?;
+        d.set_item(
+            "command",
+            command
+                .into_pyarray(py)
+                .reshape(vec![b, s.n, s.command_width])?,
+        )?;
+        Ok(d)
+    }
+
+    /// Copy `copy`'s run so far as `coop.run`'s raw result (recording, counters, warnings).
+    #[pyo3(signature = (copy=0))]
+    fn finish<'py>(&self, py: Python<'py>, copy: usize) -> PyResult<Bound<'py, PyAny>> {
+        let mut batch = self.lock()?;
+        let bt = &mut *batch;
+        let (plan, out) = run_core(py, || Ok((bt.plan().clone(), bt.finish(copy)?)))?;
+        results::to_python(py, plan, out)
+    }
+}
+
+impl EnvCore {
+    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, EnvBatch>> {
+        self.batch
+            .lock()
+            .map_err(|_| PyValueError::new_err("the environment failed in an earlier call"))
+    }
+}

@@ -1,0 +1,185 @@
+"""The step API: :class:`Env` steps one scenario, or a batch of copies of it, a control step at
+a time, with the robots' decisions taken outside the loop — by a policy, a learning algorithm or
+:class:`coop.Agent` objects.
+
+Each robot observes only what its own agent would: its sensors, its inbox (the messages its
+neighbours sent, through the scenario's channel: latency, drops, budgets, link failures and
+crashes as in :func:`coop.run`) and whether it is alive. Each action is its force (or a
+manipulator's generalized force) and, optionally, its messages. :meth:`Env.state` gives the
+global view for a centralized critic; it is never part of an observation.
+
+The scenario's ``algorithm`` must be ``{"kind": "python", "message_width": W}``
+(:func:`coop.algorithms.Python`): W numbers per message, 0 to 16; ``rounds_per_step`` is 1
+(or 0 when nothing is sent).
+
+Arrays always carry the batch first, robots in id order:
+
+============== ======================= ====================================================
+observation    shape                   meaning
+============== ======================= ====================================================
+``sensors``    (B, n, S)               force robots (S = 4): measured contact velocity
+                                       (m/s, world frame, with the scenario's noise) and
+                                       the force applied last step (N). Manipulators
+                                       (S = 3·dof + 3): ``q``, ``qd``, wrist wrench
+                                       (f_x, f_y, moment), ``tau_applied``; zero past an
+                                       arm's own dof.
+``inbox``      (B, n, K, W)            slot j: the message from the j-th neighbour
+                                       (:attr:`Env.neighbors`), K the largest degree
+``inbox_mask`` (B, n, K)               whether slot j holds a message this step
+``alive``      (B, n)                  false once a robot has crashed (its observation is
+                                       zero, its action ignored)
+============== ======================= ====================================================
+
+An action is an array (B, n, C) of commands — C = 2 (force, N, world frame) for force robots,
+dof for manipulators — or a dict ``{"command": (B, n, C), "message": (B, n, W) or (B, n, K, W),
+"send": (B, n) or (B, n, K)}``: a message shaped (B, n, W) goes to every neighbour, one shaped
+(B, n, K, W) to neighbour slot j; ``send`` masks which are sent (all by default).
+
+Episodes and seeds: an episode ends at the scenario's ``duration_s`` (``truncated``); a robot
+crash terminates that robot (``terminated``). With ``autoreset`` (the default) a copy whose
+episode ended is reset by the next :meth:`step` — Gymnasium's "next-step" mode: that step's
+action for the copy is ignored and ``infos["reset"]`` marks it. Copy b's episode e draws its
+noise and drops from a seed derived from (base seed, b, e); copy 0's first episode uses the
+scenario's own seed, so a policy that computes what a built-in agent computes reproduces
+:func:`coop.run` bit for bit. The graph is built once, from the scenario's seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from . import _coop
+from .envs.rewards import Reward, resolve as _resolve_reward
+from .result import Result
+from .runner import ScenarioLike, _as_dict
+
+
+class Env:
+    """``num_envs`` copies of one scenario stepped together in Rust (rayon over copies, each
+    copy serially: results do not depend on the batch or the thread count).
+
+    ``reward``: a name from :mod:`coop.envs.rewards` (``"velocity_tracking"``,
+    ``"internal_force"``, ``"energy"``), a :class:`coop.envs.rewards.Reward`, or any callable
+    ``reward(env, state, actions) -> (B,) or (B, n)``; ``None`` gives zeros. ``record``: keep
+    each copy's recording (``env.result(copy)``); off by default (a batch for learning keeps
+    nothing). ``threads``: 0 one per core, 1 serial."""
+
+    def __init__(self, scenario: ScenarioLike, num_envs: int = 1, *, reward: Reward | str | Callable | None = None,
+                 autoreset: bool = True, record: bool = False, threads: int = 0) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs: must be a whole number ≥ 1, got {num_envs!r}")
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
+            raise ValueError(f"threads: must be a whole number ≥ 0 (0: one per core), got {threads!r}")
+        self._core = _coop.EnvCore(_as_dict(scenario), int(num_envs), bool(record), bool(autoreset), int(threads))
+        s = self._core.shape
+        self.num_envs: int = s["num_envs"]
+        self.n: int = s["n"]
+        self.slots: int = s["slots"]
+        self.message_width: int = s["message_width"]
+        self.sensor_width: int = s["sensor_width"]
+        self.command_width: int = s["command_width"]
+        self.dof: int = s["dof"]
+        self.scenario: dict = self._core.scenario
+        self.dt_s: float = float(self.scenario["dt_s"])
+        self.neighbors: np.ndarray = self._core.neighbors
+        self.reward = _resolve_reward(reward)
+        self._alive = np.ones((self.num_envs, self.n), dtype=bool)
+        self._reset_done = False
+
+    # -- stepping -------------------------------------------------------------------------
+
+    def reset(self, seed: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Starts every copy's next episode (``seed``: a new base seed, which also restarts
+        the episode count) and returns ``(observations, infos)``."""
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+            raise ValueError(f"seed: must be a whole number ≥ 0, got {seed!r}")
+        out = self._core.reset(None if seed is None else int(seed))
+        self._reset_done = True
+        obs, infos = self._unpack(out)
+        self._alive = obs["alive"].copy()
+        if self.reward is not None and hasattr(self.reward, "reset"):
+            self.reward.reset(self)
+        return obs, infos
+
+    def step(self, actions: np.ndarray | Mapping[str, Any]):
+        """Plays one control step of every copy: returns ``(observations, rewards (B, n),
+        terminated (B, n), truncated (B,), infos)``. ``terminated[b, i]``: robot i crashed
+        (at this step or before); ``truncated[b]``: the observation is of t = duration."""
+        if not self._reset_done:
+            raise RuntimeError("step: call reset() first")
+        command, message, send = self._split(actions)
+        out = self._core.step(command, message, send)
+        obs, infos = self._unpack(out)
+        if self.reward is None:
+            rewards = np.zeros((self.num_envs, self.n))
+        else:
+            r = np.asarray(self.reward(self, self.state(), command), dtype=np.float64)
+            rewards = np.broadcast_to(r.reshape(self.num_envs, -1), (self.num_envs, self.n)).copy()
+        rewards[infos["reset"]] = 0.0
+        terminated = ~obs["alive"]
+        self._alive = obs["alive"].copy()
+        return obs, rewards, terminated, infos.pop("truncated"), infos
+
+    def state(self) -> dict[str, np.ndarray]:
+        """The global view now (for centralized critics and rewards, never an observation):
+        ``pose`` (B, 3) the load frame's x, y, θ; ``twist`` (B, 3) its centre of mass's
+        velocity and ω; ``points`` (B, n, 2) each robot's contact point (tool tip for
+        manipulators); ``command`` (B, n, C) what each robot applied last step."""
+        return self._core.state()
+
+    def result(self, copy: int = 0) -> Result:
+        """Copy ``copy``'s run so far as a :class:`coop.Result` (``record=True``); the copy is
+        left to be reset."""
+        return Result(self._core.finish(int(copy)))
+
+    @property
+    def warnings(self) -> list[tuple[str, list[int], str]]:
+        """(code, robots, text) the scenario and its algorithm warn about."""
+        return self._core.warnings()
+
+    def render(self, copy: int = 0) -> np.ndarray:
+        """An RGB array (H, W, 3) of copy ``copy`` now: the load's outline, the robots and
+        their last forces, drawn with matplotlib's Agg backend (no display needed)."""
+        from .envs.render import frame
+
+        return frame(self, copy)
+
+    # -- helpers --------------------------------------------------------------------------
+
+    def _unpack(self, out) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        sensors, inbox, mask, alive, step, truncated, reset = out
+        obs = {"sensors": sensors, "inbox": inbox, "inbox_mask": mask, "alive": alive}
+        infos = {"step": step, "t_s": step * self.dt_s, "truncated": truncated, "reset": reset}
+        return obs, infos
+
+    def _split(self, actions):
+        if isinstance(actions, Mapping):
+            unknown = set(actions) - {"command", "message", "send"}
+            if unknown:
+                raise ValueError(f"actions: unknown keys {sorted(unknown)} (command, message, send)")
+            if "command" not in actions:
+                raise ValueError("actions: needs a 'command' array (num_envs, n, command_width)")
+            command = actions["command"]
+            message = actions.get("message")
+            send = actions.get("send")
+        else:
+            command, message, send = actions, None, None
+        command = np.ascontiguousarray(command, dtype=np.float64)
+        if self.num_envs == 1 and command.shape == (self.n, self.command_width):
+            command = command[None]
+        if message is not None:
+            message = np.ascontiguousarray(message, dtype=np.float64)
+            if self.num_envs == 1 and message.ndim in (2, 3) and message.shape[0] == self.n:
+                message = message[None]
+        if send is not None:
+            send = np.ascontiguousarray(send, dtype=bool)
+            if self.num_envs == 1 and send.ndim in (1, 2) and send.shape[0] == self.n:
+                send = send[None]
+        return command, message, send
+
+    def __repr__(self) -> str:
+        return (f"coop.Env({self.scenario.get('name') or 'scenario'!r}, num_envs={self.num_envs}, n={self.n}, "
+                f"message_width={self.message_width})")
