@@ -170,3 +170,17 @@ def test_named_rewards():
     env.reset()
     _, r, *_ = env.step(np.full((1, 4, 2), [1.0, 0.0]))
     assert np.all(r > 0)
+
+
+def test_the_example_loops(root):
+    """examples/env_loop.py: transport_pi through the env is coop.run exactly, and random search
+    improves its linear policy's return by an order of magnitude."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("env_loop", root / "examples/env_loop.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.transport_pi_as_a_policy() == 0.0
+    h = mod.random_search()
+    assert h[0] == pytest.approx(-1.0, rel=0.05)  # θ = 0: the load stays at rest, 100 steps of −(0.1 m/s)²
+    assert h[-1] > 10 * h[0]

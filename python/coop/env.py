@@ -65,15 +65,18 @@ class Env:
     ``"internal_force"``, ``"energy"``), a :class:`coop.envs.rewards.Reward`, or any callable
     ``reward(env, state, actions) -> (B,) or (B, n)``; ``None`` gives zeros. ``record``: keep
     each copy's recording (``env.result(copy)``); off by default (a batch for learning keeps
-    nothing). ``threads``: 0 one per core, 1 serial."""
+    nothing). ``threads``: 0 one per core, 1 serial. ``copy=False``: every call returns the same
+    arrays (and dicts), overwritten by the next call — no allocation per step, for a policy that
+    reads each observation before stepping again; copy what you keep."""
 
     def __init__(self, scenario: ScenarioLike, num_envs: int = 1, *, reward: Reward | str | Callable | None = None,
-                 autoreset: bool = True, record: bool = False, threads: int = 0) -> None:
+                 autoreset: bool = True, record: bool = False, threads: int = 0, copy: bool = True) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs: must be a whole number ≥ 1, got {num_envs!r}")
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
             raise ValueError(f"threads: must be a whole number ≥ 0 (0: one per core), got {threads!r}")
-        self._core = _coop.EnvCore(_as_dict(scenario), int(num_envs), bool(record), bool(autoreset), int(threads))
+        self._core = _coop.EnvCore(_as_dict(scenario), int(num_envs), bool(record), bool(autoreset), int(threads),
+                                   bool(copy))
         s = self._core.shape
         self.num_envs: int = s["num_envs"]
         self.n: int = s["n"]
@@ -86,42 +89,43 @@ class Env:
         self.dt_s: float = float(self.scenario["dt_s"])
         self.neighbors: np.ndarray = self._core.neighbors
         self.reward = _resolve_reward(reward)
-        self._alive = np.ones((self.num_envs, self.n), dtype=bool)
-        self._reset_done = False
+        self._obs: dict[str, np.ndarray] | None = None
 
     # -- stepping -------------------------------------------------------------------------
 
     def reset(self, seed: int | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Starts every copy's next episode (``seed``: a new base seed, which also restarts
-        the episode count) and returns ``(observations, infos)``."""
+        the episode count) and returns ``(observations, infos)``; infos hold ``step``,
+        ``t_s`` and ``reset`` per copy."""
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
             raise ValueError(f"seed: must be a whole number ≥ 0, got {seed!r}")
-        out = self._core.reset(None if seed is None else int(seed))
-        self._reset_done = True
-        obs, infos = self._unpack(out)
-        self._alive = obs["alive"].copy()
+        obs, infos = self._core.reset(None if seed is None else int(seed))
+        self._obs = obs
         if self.reward is not None and hasattr(self.reward, "reset"):
             self.reward.reset(self)
         return obs, infos
 
     def step(self, actions: np.ndarray | Mapping[str, Any]):
         """Plays one control step of every copy: returns ``(observations, rewards (B, n),
-        terminated (B, n), truncated (B,), infos)``. ``terminated[b, i]``: robot i crashed
-        (at this step or before); ``truncated[b]``: the observation is of t = duration."""
-        if not self._reset_done:
+        terminated (B, n), truncated (B,), infos)``. ``terminated[b, i]``: robot i has crashed
+        (at this step or before); ``truncated[b]``: the observation is of t = duration; infos
+        as :meth:`reset`'s, ``reset[b]`` marking a copy this step reset (its action unused,
+        its reward 0)."""
+        if self._obs is None:
             raise RuntimeError("step: call reset() first")
-        command, message, send = self._split(actions)
-        out = self._core.step(command, message, send)
-        obs, infos = self._unpack(out)
-        if self.reward is None:
-            rewards = np.zeros((self.num_envs, self.n))
+        if type(actions) is np.ndarray:
+            command, message, send = actions, None, None
+            if actions.dtype != np.float64 or not actions.flags.c_contiguous or actions.ndim != 3:
+                command, message, send = self._split(actions)
         else:
+            command, message, send = self._split(actions)
+        obs, rewards, terminated, truncated, infos = self._core.step(command, message, send)
+        self._obs = obs
+        if self.reward is not None:
             r = np.asarray(self.reward(self, self.state(), command), dtype=np.float64)
-            rewards = np.broadcast_to(r.reshape(self.num_envs, -1), (self.num_envs, self.n)).copy()
-        rewards[infos["reset"]] = 0.0
-        terminated = ~obs["alive"]
-        self._alive = obs["alive"].copy()
-        return obs, rewards, terminated, infos.pop("truncated"), infos
+            rewards[:] = r.reshape(self.num_envs, -1)
+            rewards[infos["reset"]] = 0.0
+        return obs, rewards, terminated, truncated, infos
 
     def state(self) -> dict[str, np.ndarray]:
         """The global view now (for centralized critics and rewards, never an observation):
@@ -149,12 +153,6 @@ class Env:
 
     # -- helpers --------------------------------------------------------------------------
 
-    def _unpack(self, out) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        sensors, inbox, mask, alive, step, truncated, reset = out
-        obs = {"sensors": sensors, "inbox": inbox, "inbox_mask": mask, "alive": alive}
-        infos = {"step": step, "t_s": step * self.dt_s, "truncated": truncated, "reset": reset}
-        return obs, infos
-
     def _split(self, actions):
         if isinstance(actions, Mapping):
             unknown = set(actions) - {"command", "message", "send"}
@@ -170,6 +168,9 @@ class Env:
         command = np.ascontiguousarray(command, dtype=np.float64)
         if self.num_envs == 1 and command.shape == (self.n, self.command_width):
             command = command[None]
+        if command.ndim != 3:
+            raise ValueError(f"command: expected shape (num_envs, n, command_width) = "
+                             f"({self.num_envs}, {self.n}, {self.command_width}), got {command.shape}")
         if message is not None:
             message = np.ascontiguousarray(message, dtype=np.float64)
             if self.num_envs == 1 and message.ndim in (2, 3) and message.shape[0] == self.n:

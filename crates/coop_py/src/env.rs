@@ -16,8 +16,11 @@ use std::sync::Mutex;
 #[pyclass(module = "coop._coop")]
 pub struct EnvCore {
     batch: Mutex<EnvBatch>,
+    /// `copy=False`: the outputs' arrays, reused by every call.
+    reused: Option<crate::env_reuse::Reused>,
     shape: EnvShape,
     copies: usize,
+    dt_s: f64,
 }
 
 /// One call's outputs, owned until they are moved into numpy arrays.
@@ -60,35 +63,62 @@ impl Out {
         )
     }
 
-    /// (sensors, inbox, inbox_mask, alive, step, truncated, reset) shaped for the batch.
+    /// `(observations, infos)` for a reset; `(observations, rewards, terminated, truncated,
+    /// infos)` for a step (rewards zero: the Python side adds its reward function's).
     fn into_py<'py>(
         self,
         py: Python<'py>,
         b: usize,
         s: &EnvShape,
+        dt_s: f64,
+        with_step: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let n = s.n;
+        let obs = PyDict::new(py);
+        obs.set_item(
+            "sensors",
+            shaped(py, self.sensors, &[b, n, s.sensor_width])?,
+        )?;
+        obs.set_item(
+            "inbox",
+            shaped(py, self.inbox, &[b, n, s.slots, s.message_width])?,
+        )?;
+        obs.set_item("inbox_mask", shaped(py, self.mask, &[b, n, s.slots])?)?;
+        let terminated: Vec<bool> = self.alive.iter().map(|a| !a).collect();
+        obs.set_item("alive", shaped(py, self.alive, &[b, n])?)?;
+        let infos = PyDict::new(py);
+        let t_s: Vec<f64> = self.step.iter().map(|&k| k as f64 * dt_s).collect();
+        infos.set_item("step", self.step.into_pyarray(py))?;
+        infos.set_item("t_s", t_s.into_pyarray(py))?;
+        infos.set_item("reset", self.reset.into_pyarray(py))?;
+        if !with_step {
+            return PyTuple::new(py, [obs.into_any(), infos.into_any()]);
+        }
         let items: Vec<Bound<'py, PyAny>> = vec![
-            self.sensors
-                .into_pyarray(py)
-                .reshape(vec![b, n, s.sensor_width])?
-                .into_any(),
-            self.inbox
-                .into_pyarray(py)
-                .reshape(vec![b, n, s.slots, s.message_width])?
-                .into_any(),
-            self.mask
-                .into_pyarray(py)
-                .reshape(vec![b, n, s.slots])?
-                .into_any(),
-            self.alive.into_pyarray(py).reshape(vec![b, n])?.into_any(),
-            self.step.into_pyarray(py).into_any(),
+            obs.into_any(),
+            shaped(py, vec![0.0f64; b * n], &[b, n])?,
+            shaped(py, terminated, &[b, n])?,
             self.trunc.into_pyarray(py).into_any(),
-            self.reset.into_pyarray(py).into_any(),
+            infos.into_any(),
         ];
         PyTuple::new(py, items)
     }
 }
+
+/// A new numpy array of `shape` owning `v` (one Python object, no copy).
+fn shaped<'py, T: numpy::Element>(
+    py: Python<'py>,
+    v: Vec<T>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    let a = numpy::ndarray::Array::from_shape_vec(numpy::ndarray::IxDyn(shape), v)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(a.into_pyarray(py).into_any())
+}
+
+/// Robot-steps below which a call keeps the GIL: releasing and taking it back costs more than
+/// such a step.
+const DETACH_ABOVE: usize = 256;
 
 fn shape_err(name: &str, want: &str, got: &[usize]) -> PyErr {
     PyValueError::new_err(format!("{name}: expected shape {want}, got {got:?}"))
@@ -100,18 +130,24 @@ fn data<'a, T: numpy::Element>(name: &str, a: &'a PyReadonlyArrayDyn<'_, T>) -> 
         .map_err(|_| PyValueError::new_err(format!("{name}: must be a C-contiguous array")))
 }
 
+/// Runs `f` (the GIL released when the call steps more than [`DETACH_ABOVE`] robots).
 fn run_core<T: Send>(
     py: Python<'_>,
+    work: usize,
     f: impl FnOnce() -> Result<T, CoreError> + Send,
 ) -> PyResult<T> {
-    py.detach(|| guard(f))
-        .map_err(|e: Failure| e.into_pyerr(py))
+    if work > DETACH_ABOVE {
+        py.detach(|| guard(f))
+    } else {
+        guard(f)
+    }
+    .map_err(|e: Failure| e.into_pyerr(py))
 }
 
 #[pymethods]
 impl EnvCore {
     #[new]
-    #[pyo3(signature = (scenario, num_envs=1, record=false, autoreset=true, threads=0))]
+    #[pyo3(signature = (scenario, num_envs=1, record=false, autoreset=true, threads=0, copy=true))]
     fn new(
         py: Python<'_>,
         scenario: &Bound<'_, PyAny>,
@@ -119,13 +155,21 @@ impl EnvCore {
         record: bool,
         autoreset: bool,
         threads: u32,
+        copy: bool,
     ) -> PyResult<Self> {
         let spec = crate::input::spec_from(scenario).map_err(|e| e.into_pyerr(py))?;
         let batch =
             guard(|| EnvBatch::new(Plan::build(spec)?, num_envs, record, autoreset, threads))
                 .map_err(|e| e.into_pyerr(py))?;
+        let reused = if copy {
+            None
+        } else {
+            Some(crate::env_reuse::Reused::new(py, num_envs, &batch.shape())?)
+        };
         Ok(Self {
+            reused,
             shape: batch.shape(),
+            dt_s: batch.plan().spec.dt_s,
             copies: num_envs,
             batch: Mutex::new(batch),
         })
@@ -177,20 +221,28 @@ impl EnvCore {
             .collect())
     }
 
+    /// `(observations, infos)`: observations {"sensors", "inbox", "inbox_mask", "alive"},
+    /// infos {"step", "t_s", "reset"}.
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(&self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyTuple>> {
-        let mut out = Out::new(self.copies, &self.shape);
         let mut batch = self.lock()?;
         let b = &mut *batch;
-        let out = run_core(py, || {
+        if let Some(r) = &self.reused {
+            return r
+                .fill(py, self.dt_s, false, |o, i| b.reset(seed, o, i))
+                .map_err(|e| e.into_pyerr(py));
+        }
+        let mut out = Out::new(self.copies, &self.shape);
+        let out = run_core(py, usize::MAX, || {
             let (o, i) = out.views();
             b.reset(seed, o, i)?;
             Ok(out)
         })?;
-        out.into_py(py, self.copies, &self.shape)
+        out.into_py(py, self.copies, &self.shape, self.dt_s, false)
     }
 
-    /// `command` (B, n, command_width); `message` (B, n, W) for one message to every neighbour
+    /// `(observations, rewards (zero), terminated, truncated, infos)` after one step of every
+    /// copy. `command` (B, n, command_width); `message` (B, n, W) for one message to every neighbour
     /// or (B, n, slots, W) for one per neighbour slot; `send` (B, n) or (B, n, slots) masks
     /// which are sent (all when absent).
     #[pyo3(signature = (command, message=None, send=None))]
@@ -246,10 +298,19 @@ impl EnvCore {
             (Some(values), Some(true)) => Messages::PerNeighbor { values, send: sd },
             _ => Messages::None,
         };
-        let mut out = Out::new(b, &s);
         let mut batch = self.lock()?;
         let bt = &mut *batch;
-        let out = run_core(py, || {
+        if let Some(r) = &self.reused {
+            let actions = Actions {
+                command: c,
+                messages,
+            };
+            return r
+                .fill(py, self.dt_s, true, |o, i| bt.step(actions, o, i))
+                .map_err(|e| e.into_pyerr(py));
+        }
+        let mut out = Out::new(b, &s);
+        let out = run_core(py, b * n, || {
             let (o, i) = out.views();
             bt.step(
                 Actions {
@@ -261,7 +322,7 @@ impl EnvCore {
             )?;
             Ok(out)
         })?;
-        out.into_py(py, b, &s)
+        out.into_py(py, b, &s, self.dt_s, true)
     }
 
     /// The global view (never in an observation): {"pose": (B, 3), "twist": (B, 3),
@@ -307,7 +368,7 @@ impl EnvCore {
     fn finish<'py>(&self, py: Python<'py>, copy: usize) -> PyResult<Bound<'py, PyAny>> {
         let mut batch = self.lock()?;
         let bt = &mut *batch;
-        let (plan, out) = run_core(py, || Ok((bt.plan().clone(), bt.finish(copy)?)))?;
+        let (plan, out) = run_core(py, usize::MAX, || Ok((bt.plan().clone(), bt.finish(copy)?)))?;
         results::to_python(py, plan, out)
     }
 }

@@ -7,6 +7,7 @@
 mod batch;
 mod depy;
 mod env;
+mod env_reuse;
 mod errors;
 mod input;
 mod progress;

@@ -20,7 +20,7 @@ def frame(env: Any, copy: int = 0, size_px: int = 320) -> np.ndarray:
     pose = st["pose"][copy]
     pts = st["points"][copy]
     cmd = st["command"][copy]
-    alive = env._alive[copy]
+    alive = env._obs["alive"][copy] if env._obs is not None else np.ones(env.n, dtype=bool)
     body = outline_in_body(env.scenario["payload"]["shape"])
     w = _to_world(body, pose)
     fig = Figure(figsize=(size_px / 100, size_px / 100), dpi=100)
