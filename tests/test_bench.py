@@ -33,3 +33,17 @@ def test_bench_json_tiny(tmp_path):
     assert {(x["mode"], x["threads"], x["physics"]) for x in b["runs"]} >= {("sweep", 1, False), ("sweep", 2, True)}
     assert all(x["robot_steps_per_s"] > 0 for x in b["runs"])
     assert {x["robots"] for x in rep["setup"]} == {"arrays", "dicts"}
+
+
+def test_bench_env_section():
+    """The step API's section: the batch and the single env really step (loads move, robots alive,
+    no reset inside the timing), and the Python agents are timed beside their Rust originals."""
+    from coop import bench_env
+
+    rep = bench_env.report(steps=5, single_steps=5, agent_steps=5, log=lambda _m: None)
+    assert {(r["threads"], r["copy"]) for r in rep["batch"]} == {(1, False), (1, True), (2, False), (2, True)}
+    for r in rep["batch"] + rep["single"]:
+        assert r["working"] is True and r["robot_steps_per_s"] > 0, r
+    assert {r["algorithm"] for r in rep["agents"]} == {"transport_pi", "consensus"}
+    assert all(r["python_over_rust"] > 0 for r in rep["agents"])
+    assert "available" in rep["vmas"]

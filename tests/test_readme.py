@@ -12,3 +12,44 @@ def test_readme_example_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     exec(compile(code, "README.md", "exec"), {})
     assert os.path.exists("transport.png") and os.path.exists("run.npz")
+
+
+def test_readme_learning_block_runs(root):
+    """The README's step-API lines, with a scenario, forces and an agent class supplied."""
+    import numpy as np
+
+    import coop
+
+    readme = (root / "README.md").read_text()
+    code = re.search(r"## Learning and prototyping.*?\n\n```python\n(.*?)```", readme, re.S).group(1)
+    scenario = coop.Scenario(payload=coop.Payload.box(half_extents_m=(0.25, 0.25), mass_kg=1.0),
+                             robots=coop.robots.on_circle(n=4, radius_m=0.25, mass_kg=0.05),
+                             algorithm=coop.algorithms.Python(), duration_s=0.1, dt_s=0.01, rounds_per_step=0)
+
+    class MyAgent(coop.Agent):
+        def act(self):
+            return (0.1, 0.0)
+
+    ns = {"coop": coop, "scenario": scenario, "forces": np.full((1024, 4, 2), 0.05), "MyAgent": MyAgent}
+    exec(compile(code, "README.md", "exec"), ns)
+    assert ns["obs"]["sensors"].shape == (1024, 4, 4) and ns["rewards"].shape == (1024, 4)
+    assert ns["res"].payload.pose[-1, 0] > ns["res"].payload.pose[0, 0]
+
+
+def test_env_doc_agent_example(root):
+    """docs/env.md's Python agent averages as the built-in consensus does."""
+    import numpy as np
+
+    import coop
+
+    doc = (root / "docs/env.md").read_text()
+    code = re.search(r"## Python agents\n\n```python\n(.*?)```", doc, re.S).group(1)
+    values = [float(i) for i in range(8)]
+    scenario = coop.Scenario(payload=coop.Payload.disc(radius_m=1.0, mass_kg=1.0),
+                             robots=coop.robots.on_circle(n=8, radius_m=1.0), graph=coop.graph.ring(),
+                             algorithm=coop.algorithms.Consensus(values=values), duration_s=3.0, dt_s=0.01)
+    ns = {"scenario": scenario, "values": values}
+    exec(compile(code, "docs/env.md", "exec"), ns)
+    rust = coop.run(scenario).estimates["x"]
+    assert np.allclose(ns["res"].estimates["x"], rust, atol=1e-12)
+    assert np.allclose(rust[-1], 3.5, atol=1e-6)

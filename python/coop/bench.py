@@ -62,6 +62,10 @@ class Plan:
     batch_robots: int = 4
     batch_steps: int = 100
     setup_sizes: tuple[int, ...] = (1_000, 10_000, 100_000)
+    #: The step API's section (``bench_env``): batch steps, single-env steps, agent-run steps.
+    env_steps: int = 200
+    env_single_steps: int = 20_000
+    env_agent_steps: int = 200
     #: The timed difference t(W + N2) − t(W + N1) is at least this long (N2 − N1 grows ×4 until
     #: it is, or until it is a quarter of t(W + N1), up to MAX_STEPS).
     min_diff_s: float = 0.2
@@ -74,7 +78,8 @@ class Plan:
 
 def quick_plan() -> Plan:
     """Under 3 minutes on a 2-core machine: n ≤ 10⁴ (franchi's phases n ≤ 100), fewer steps."""
-    return Plan(sizes=(10, 100, 1_000, 10_000), robot_steps=200_000, min_diff_s=0.03, run_budget_s=5.0, quick=True)
+    return Plan(sizes=(10, 100, 1_000, 10_000), robot_steps=200_000, min_diff_s=0.03, run_budget_s=5.0, quick=True,
+                env_steps=50, env_single_steps=5_000, env_agent_steps=100)
 
 
 def machine() -> dict[str, Any]:
@@ -250,6 +255,9 @@ def report(plan: Plan, log: Any = None) -> dict[str, Any]:
     # The small-scenario sections first, in a process that has not yet held 10⁶-robot runs.
     out["batch"] = batch(plan, say)
     out["setup"] = setup(plan, say)
+    from . import bench_env
+
+    out["env"] = bench_env.report(plan.env_steps, plan.env_single_steps, plan.env_agent_steps, say)
     out["runs"] = []
     for w, n, threads, physics in configurations(plan):
         row = time_config(w, n, threads, physics, plan)
@@ -271,6 +279,7 @@ def main(args: Any) -> int:
     if args.steps is not None:
         plan.steps = args.steps
         plan.batch_steps = args.steps
+        plan.env_steps = plan.env_single_steps = plan.env_agent_steps = args.steps
     if args.batch_scenarios is not None:
         plan.batch_scenarios = args.batch_scenarios
     if args.workloads:
@@ -301,4 +310,9 @@ def main(args: Any) -> int:
                                    "state_bytes_per_robot", "bytes_sent_per_robot_step", "working"]))
         print(_table(rep["batch"]["runs"], ["mode", "threads", "physics", "robot_steps_per_s", "us_per_scenario"]))
         print(_table(rep["setup"], ["n", "robots", "setup_ns_per_robot"]))
-    return 0 if all(r["working"] for r in rep["runs"]) else 1
+        print(_table(rep["env"]["batch"] + rep["env"]["single"], ["num_envs", "n", "threads", "copy",
+                                                                  "robot_steps_per_s", "env_steps_per_s", "working"]))
+        print(_table(rep["env"]["agents"], ["algorithm", "n", "rust_ns_per_robot_step", "python_ns_per_robot_step",
+                                            "python_over_rust"]))
+    env_ok = all(r["working"] for r in rep["env"]["batch"] + rep["env"]["single"])
+    return 0 if all(r["working"] for r in rep["runs"]) and env_ok else 1

@@ -212,6 +212,9 @@ fn bench_env(c: &mut Criterion) {
                 });
             });
         });
+        for p in &mut plants {
+            p.apply_and_step(&forces);
+        }
         assert!(
             plants.iter().all(|p| p.snapshot().v_com_in_world.x > 0.0),
             "the loads move"

@@ -74,6 +74,24 @@ pub struct EnvBatch {
     num_copies: usize,
 }
 
+/// Consecutive rows of `per` elements of `v` (empty rows when `per` is 0).
+struct Rows<'a, T> {
+    rest: &'a mut [T],
+    per: usize,
+}
+
+fn rows<T>(v: &mut [T], per: usize) -> Rows<'_, T> {
+    Rows { rest: v, per }
+}
+
+impl<'a, T> Rows<'a, T> {
+    fn next(&mut self) -> &'a mut [T] {
+        let (row, rest) = std::mem::take(&mut self.rest).split_at_mut(self.per);
+        self.rest = rest;
+        row
+    }
+}
+
 /// `n·width` per copy, checked.
 fn per_copy(field: &str, got: usize, copies: usize, per: usize) -> Result<(), CoreError> {
     if got == copies * per {
@@ -362,25 +380,13 @@ impl EnvBatch {
         fn split(v: &[f64], per: usize, b: usize) -> &[f64] {
             &v[b * per..(b + 1) * per]
         }
+        let mut sensors = rows(obs.sensors, n * s_w);
+        let mut inbox = rows(obs.inbox, n * k_n * m_w);
+        let mut masks = rows(obs.inbox_mask, n * k_n);
+        let mut alive = rows(obs.alive, n);
         let work = self
             .copies
             .iter_mut()
-            .zip(
-                obs.sensors
-                    .chunks_mut((n * s_w).max(1))
-                    .chain(std::iter::repeat_with(|| &mut [][..])),
-            )
-            .zip(
-                obs.inbox
-                    .chunks_mut((n * k_n * m_w).max(1))
-                    .chain(std::iter::repeat_with(|| &mut [][..])),
-            )
-            .zip(
-                obs.inbox_mask
-                    .chunks_mut((n * k_n).max(1))
-                    .chain(std::iter::repeat_with(|| &mut [][..])),
-            )
-            .zip(obs.alive.chunks_mut(n.max(1)))
             .zip(
                 info.step
                     .iter_mut()
@@ -388,23 +394,15 @@ impl EnvBatch {
                     .zip(info.reset.iter_mut()),
             )
             .enumerate()
-            .map(
-                |(b, (((((c, sensors), inbox), inbox_mask), alive), ((step, trunc), reset)))| {
-                    (
-                        b,
-                        c,
-                        ObsRows {
-                            sensors,
-                            inbox,
-                            inbox_mask,
-                            alive,
-                        },
-                        step,
-                        trunc,
-                        reset,
-                    )
-                },
-            )
+            .map(|(b, (c, ((step, trunc), reset)))| {
+                let rows = ObsRows {
+                    sensors: sensors.next(),
+                    inbox: inbox.next(),
+                    inbox_mask: masks.next(),
+                    alive: alive.next(),
+                };
+                (b, c, rows, step, trunc, reset)
+            })
             .collect::<Vec<_>>();
         let body = |(b, c, rows, step, trunc, reset): (
             usize,
