@@ -184,3 +184,23 @@ def test_the_example_loops(root):
     h = mod.random_search()
     assert h[0] == pytest.approx(-1.0, rel=0.05)  # θ = 0: the load stays at rest, 100 steps of −(0.1 m/s)²
     assert h[-1] > 10 * h[0]
+
+
+def test_copy_false_reuses_the_arrays_and_says_the_same():
+    """copy=False returns the same arrays every call, holding what copy=True returns."""
+    sc = scenario(width=2, duration_s=0.2, noise=coop.Noise(velocity_std_m_s=0.01))
+    a, b = coop.Env(sc, num_envs=3), coop.Env(sc, num_envs=3, copy=False)
+    oa, ia = a.reset(seed=2)
+    ob, ib = b.reset(seed=2)
+    first = ob["sensors"]
+    rng = np.random.default_rng(0)
+    for _ in range(25):
+        act = {"command": rng.normal(size=(3, 4, 2)), "message": rng.normal(size=(3, 4, 2))}
+        ra, rb = a.step(act), b.step(act)
+        for x, y in zip(ra[1:4], rb[1:4]):
+            assert np.array_equal(x, y)
+        for k in ra[0]:
+            assert np.array_equal(ra[0][k], rb[0][k]), k
+        for k in ra[4]:
+            assert np.array_equal(ra[4][k], rb[4][k]), k
+    assert rb[0]["sensors"] is first and rb[4]["step"].dtype == np.int64

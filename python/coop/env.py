@@ -35,8 +35,8 @@ dof for manipulators — or a dict ``{"command": (B, n, C), "message": (B, n, W)
 "send": (B, n) or (B, n, K)}``: a message shaped (B, n, W) goes to every neighbour, one shaped
 (B, n, K, W) to neighbour slot j; ``send`` masks which are sent (all by default).
 
-Episodes and seeds: an episode ends at the scenario's ``duration_s`` (``truncated``); a robot
-crash terminates that robot (``terminated``). With ``autoreset`` (the default) a copy whose
+Episodes and seeds: an episode ends at the scenario's ``duration_s`` (``truncated``) or when
+all its robots have crashed; a robot crash terminates that robot (``terminated``). With ``autoreset`` (the default) a copy whose
 episode ended is reset by the next :meth:`step` — Gymnasium's "next-step" mode: that step's
 action for the copy is ignored and ``infos["reset"]`` marks it. Copy b's episode e draws its
 noise and drops from a seed derived from (base seed, b, e); copy 0's first episode uses the
@@ -108,9 +108,12 @@ class Env:
     def step(self, actions: np.ndarray | Mapping[str, Any]):
         """Plays one control step of every copy: returns ``(observations, rewards (B, n),
         terminated (B, n), truncated (B,), infos)``. ``terminated[b, i]``: robot i has crashed
-        (at this step or before); ``truncated[b]``: the observation is of t = duration; infos
-        as :meth:`reset`'s, ``reset[b]`` marking a copy this step reset (its action unused,
-        its reward 0)."""
+        (at this step or before; a copy whose robots have all crashed has ended, and autoreset
+        resets it at the next step); ``truncated[b]``: the observation is of t = duration;
+        infos as :meth:`reset`'s, ``reset[b]`` marking a copy this step reset (its action
+        unused, its reward 0). Without autoreset, the step after t = duration plays that last
+        step once more (recorded, not integrated), then the copy refuses steps until
+        :meth:`reset`."""
         if self._obs is None:
             raise RuntimeError("step: call reset() first")
         if type(actions) is np.ndarray:

@@ -325,3 +325,90 @@ fn bad_actions_and_built_in_algorithms_are_refused() {
     let msg = Plan::build(bad).unwrap_err().to_string();
     assert!(msg.contains("algorithm.message_width"), "{msg}");
 }
+
+/// A copy whose robots have all crashed has ended: the next step resets it (autoreset). A copy
+/// whose run was taken keeps its last state and refuses to step until a reset.
+#[test]
+fn a_copy_of_crashed_robots_ends_and_a_taken_run_stays_put() {
+    let spec = python(
+        &common::berman(&[0.0, 180.0], 1.0, 0.0, 1.0).with_channel(ChannelModel {
+            crashes: vec![
+                Crash {
+                    robot: 0,
+                    t_s: 0.02,
+                },
+                Crash {
+                    robot: 1,
+                    t_s: 0.03,
+                },
+            ],
+            ..ChannelModel::default()
+        }),
+        0,
+    );
+    let mut e = env(spec.clone(), 2, false, true, 1);
+    let mut b = Bufs::new(&e);
+    let (o, i) = b.split();
+    e.reset(None, o, i).unwrap();
+    let command = vec![0.1; 2 * 2 * 2];
+    let mut seen = Vec::new();
+    for _ in 0..5 {
+        let (o, i) = b.split();
+        e.step(
+            Actions {
+                command: &command,
+                messages: Messages::None,
+            },
+            o,
+            i,
+        )
+        .unwrap();
+        seen.push((b.step[0], b.alive[..2].to_vec(), b.reset[0]));
+    }
+    assert_eq!(seen[1], (2, vec![false, true], false));
+    assert_eq!(seen[2], (3, vec![false, false], false));
+    assert_eq!(seen[3], (0, vec![true, true], true), "all crashed: reset");
+    let mut e = env(spec, 1, true, false, 1);
+    let mut b = Bufs::new(&e);
+    let (o, i) = b.split();
+    e.reset(None, o, i).unwrap();
+    let command = vec![0.1; 2 * 2];
+    let act = Actions {
+        command: &command,
+        messages: Messages::None,
+    };
+    for _ in 0..2 {
+        let (o, i) = b.split();
+        e.step(act, o, i).unwrap();
+    }
+    let (mut pose, mut twist, mut pts, mut cmd) = ([0.0; 3], [0.0; 3], vec![0.0; 4], vec![0.0; 4]);
+    e.state(0, &mut pose, &mut twist, &mut pts, &mut cmd)
+        .unwrap();
+    let out = e.finish(0).unwrap();
+    assert_eq!(out.recording.t_s.len(), 2, "steps 0 and 1 were played");
+    let before = (pose, twist, pts.clone());
+    e.state(0, &mut pose, &mut twist, &mut pts, &mut cmd)
+        .unwrap();
+    assert_eq!(
+        before,
+        (pose, twist, pts),
+        "the taken copy keeps its last state"
+    );
+    let (o, i) = b.split();
+    assert!(
+        e.step(act, o, i)
+            .unwrap_err()
+            .to_string()
+            .contains("reset() first")
+    );
+    assert!(
+        e.finish(0)
+            .unwrap_err()
+            .to_string()
+            .contains("already taken")
+    );
+    let (o, i) = b.split();
+    e.reset(None, o, i).unwrap();
+    let (o, i) = b.split();
+    e.step(act, o, i).unwrap();
+}

@@ -88,7 +88,8 @@ impl Out {
         obs.set_item("alive", shaped(py, self.alive, &[b, n])?)?;
         let infos = PyDict::new(py);
         let t_s: Vec<f64> = self.step.iter().map(|&k| k as f64 * dt_s).collect();
-        infos.set_item("step", self.step.into_pyarray(py))?;
+        let step: Vec<i64> = self.step.iter().map(|&k| k as i64).collect();
+        infos.set_item("step", step.into_pyarray(py))?;
         infos.set_item("t_s", t_s.into_pyarray(py))?;
         infos.set_item("reset", self.reset.into_pyarray(py))?;
         if !with_step {

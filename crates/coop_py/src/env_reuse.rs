@@ -17,7 +17,7 @@ pub struct Reused {
     rewards: Py<PyArrayDyn<f64>>,
     terminated: Py<PyArrayDyn<bool>>,
     truncated: Py<PyArrayDyn<bool>>,
-    step: Py<PyArrayDyn<u64>>,
+    step: Py<PyArrayDyn<i64>>,
     t_s: Py<PyArrayDyn<f64>>,
     reset: Py<PyArrayDyn<bool>>,
     /// (observations, infos) and (observations, rewards, terminated, truncated, infos).
@@ -39,7 +39,7 @@ impl Reused {
         let rewards = zeros::<f64>(py, &[b, n]);
         let terminated = zeros::<bool>(py, &[b, n]);
         let truncated = zeros::<bool>(py, &[b]);
-        let step = zeros::<u64>(py, &[b]);
+        let step = zeros::<i64>(py, &[b]);
         let t_s = zeros::<f64>(py, &[b]);
         let reset = zeros::<bool>(py, &[b]);
         let obs = PyDict::new(py);
@@ -92,26 +92,25 @@ impl Reused {
         // SAFETY: the arrays are this object's own, C-contiguous and created by it; the GIL is
         // held for the whole call, so no Python code can read or resize them meanwhile, and the
         // slices do not outlive it.
-        let (sensors, inbox, mask, alive, step, trunc, reset) = unsafe {
+        let (sensors, inbox, mask, alive, trunc, reset) = unsafe {
             (
                 self.sensors.bind(py).as_slice_mut(),
                 self.inbox.bind(py).as_slice_mut(),
                 self.mask.bind(py).as_slice_mut(),
                 self.alive.bind(py).as_slice_mut(),
-                self.step.bind(py).as_slice_mut(),
                 self.truncated.bind(py).as_slice_mut(),
                 self.reset.bind(py).as_slice_mut(),
             )
         };
-        let (sensors, inbox, mask, alive, step, trunc, reset) = (
+        let (sensors, inbox, mask, alive, trunc, reset) = (
             sensors.expect("contiguous"),
             inbox.expect("contiguous"),
             mask.expect("contiguous"),
             alive.expect("contiguous"),
-            step.expect("contiguous"),
             trunc.expect("contiguous"),
             reset.expect("contiguous"),
         );
+        let mut step = vec![0u64; trunc.len()];
         crate::errors::guard(|| {
             f(
                 Observations {
@@ -121,7 +120,7 @@ impl Reused {
                     alive,
                 },
                 StepInfo {
-                    step,
+                    step: &mut step,
                     truncated: trunc,
                     reset,
                 },
@@ -140,16 +139,11 @@ impl Reused {
             {
                 *t = !a;
             }
-            let step = self.step.bind(py).as_slice().expect("contiguous");
-            for (t, k) in self
-                .t_s
-                .bind(py)
-                .as_slice_mut()
-                .expect("contiguous")
-                .iter_mut()
-                .zip(step)
-            {
-                *t = *k as f64 * dt_s;
+            let t_s = self.t_s.bind(py).as_slice_mut().expect("contiguous");
+            let ks = self.step.bind(py).as_slice_mut().expect("contiguous");
+            for ((t, out), &k) in t_s.iter_mut().zip(ks.iter_mut()).zip(&step) {
+                *t = k as f64 * dt_s;
+                *out = k as i64;
             }
             self.rewards
                 .bind(py)

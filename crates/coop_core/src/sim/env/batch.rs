@@ -1,6 +1,6 @@
 //! A batch of copies of one scenario, stepped together (see [`super`] for the semantics).
 
-use super::copy::{ActRows, Driven, ObsRows, build};
+use super::copy::{ActRows, Driven, Finished, ObsRows, build};
 use super::{EnvShape, MAX_MESSAGE_WIDTH, copy_seed};
 use crate::error::CoreError;
 use crate::scenario::Plan;
@@ -57,6 +57,10 @@ struct Copy {
     notes: Notes,
     /// The last step was played: the copy waits for a reset.
     over: bool,
+    /// Its run was handed out by `finish` (`run` is what stays of it).
+    taken: bool,
+    /// Every robot had crashed at the last observation: the episode is over (terminated).
+    all_crashed: bool,
 }
 
 /// B copies of one scenario whose robots are driven from outside ([`super`]).
@@ -275,6 +279,8 @@ impl EnvBatch {
             episode,
             notes,
             over: false,
+            taken: false,
+            all_crashed: false,
         })
     }
 
@@ -323,9 +329,11 @@ impl EnvBatch {
         finite("actions.message", values, per)
     }
 
-    /// Plays one step of every copy with `act` and observes the next. A copy whose last step
-    /// was observed (`truncated`) is reset instead when `autoreset`; otherwise its last step is
-    /// played (recorded, not integrated) and it refuses further steps until a reset.
+    /// Plays one step of every copy with `act` and observes the next. With `autoreset`, a copy
+    /// whose last step was observed (`truncated`) or whose robots have all crashed is reset
+    /// instead (its action unused). Without, a copy whose last step was observed plays it once
+    /// more (recorded, not integrated: a recording ends with the commands of t = duration) and
+    /// then refuses further steps until a reset.
     pub fn step(
         &mut self,
         act: Actions<'_>,
@@ -343,7 +351,8 @@ impl EnvBatch {
         let mut fresh = vec![false; self.num_copies];
         for (b, f) in fresh.iter_mut().enumerate() {
             let c = &self.copies[b];
-            if c.over || (self.autoreset && c.run.k() == c.run.last()) {
+            let ended = c.run.k() == c.run.last() || c.all_crashed;
+            if c.over || (self.autoreset && ended) {
                 if !self.autoreset {
                     return Err(CoreError::Env {
                         field: "step".into(),
@@ -435,7 +444,7 @@ impl EnvBatch {
             if c.run.k() > c.run.last() {
                 c.over = true;
             } else {
-                c.run.observe(&sh, rows)?;
+                c.all_crashed = !c.run.observe(&sh, rows)?;
             }
             *step = c.run.k();
             *trunc = c.run.k() >= c.run.last();
@@ -490,25 +499,31 @@ impl EnvBatch {
         Ok(())
     }
 
-    /// Copy `b`'s run so far (its recording, counters and warnings), leaving it to be reset.
+    /// Copy `b`'s run so far (its recording, counters and warnings); the copy keeps its last
+    /// state (`state`) and must be reset before it steps again.
     pub fn finish(&mut self, b: usize) -> Result<RunOutput, CoreError> {
-        if b >= self.copies.len() {
+        let shape = self.shape;
+        let c = self.copies.get_mut(b).ok_or_else(|| CoreError::Env {
+            field: "finish".into(),
+            reason: format!("no copy {b} (reset() first; {} copies)", self.num_copies),
+        })?;
+        if c.taken {
             return Err(CoreError::Env {
                 field: "finish".into(),
-                reason: format!("no copy {b} (reset() first; {} copies)", self.num_copies),
+                reason: format!("copy {b}'s run was already taken: reset() first"),
             });
         }
-        let episode = self.copies[b].episode;
-        let fresh = self.build_copy(b, episode)?;
-        let done = std::mem::replace(&mut self.copies[b], fresh);
-        let mut out = done.run.finish();
+        let done = Finished::of(c.run.as_ref(), &shape);
+        let run = std::mem::replace(&mut c.run, Box::new(done));
+        c.over = true;
+        c.taken = true;
+        let mut out = run.finish();
         out.warnings.extend(self.warnings.iter().cloned());
-        let mut notes = done
+        let mut notes = c
             .notes
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         out.warnings.append(&mut notes);
-        self.copies[b].over = true;
         Ok(out)
     }
 }

@@ -30,8 +30,9 @@ pub(super) struct ActRows<'a> {
 
 /// A copy's run, whatever its world.
 pub(super) trait Driven: Send {
-    /// Opens the current step and writes what each robot observes.
-    fn observe(&mut self, shape: &EnvShape, obs: ObsRows<'_>) -> Result<(), CoreError>;
+    /// Opens the current step and writes what each robot observes; returns whether any robot
+    /// is alive.
+    fn observe(&mut self, shape: &EnvShape, obs: ObsRows<'_>) -> Result<bool, CoreError>;
     /// Applies the actions and plays the rest of the step (record, integrate).
     fn act(&mut self, shape: &EnvShape, act: &ActRows<'_>) -> Result<(), CoreError>;
     /// The load and each robot's point and last command (id order).
@@ -77,8 +78,68 @@ pub(super) fn build(
     })
 }
 
+/// What stays of a copy whose run was taken ([`super::EnvBatch::finish`]): its last state,
+/// until the copy is reset. It cannot be stepped.
+pub(super) struct Finished {
+    pub(super) k: u64,
+    pub(super) last: u64,
+    pub(super) load: BodySnapshot,
+    pub(super) points: Vec<Vector2<f64>>,
+    pub(super) command: Vec<f64>,
+}
+
+impl Finished {
+    pub(super) fn of(run: &dyn Driven, shape: &EnvShape) -> Self {
+        let mut points = vec![Vector2::zeros(); shape.n];
+        let mut command = vec![0.0; shape.n * shape.command_width];
+        let load = run.state(shape, &mut points, &mut command);
+        Self {
+            k: run.k(),
+            last: run.last(),
+            load,
+            points,
+            command,
+        }
+    }
+
+    fn taken() -> CoreError {
+        CoreError::Env {
+            field: "step".into(),
+            reason: "this copy's run was taken (result()): reset() first".into(),
+        }
+    }
+}
+
+impl Driven for Finished {
+    fn observe(&mut self, _: &EnvShape, _: ObsRows<'_>) -> Result<bool, CoreError> {
+        Err(Self::taken())
+    }
+    fn act(&mut self, _: &EnvShape, _: &ActRows<'_>) -> Result<(), CoreError> {
+        Err(Self::taken())
+    }
+    fn state(
+        &self,
+        _: &EnvShape,
+        points: &mut [Vector2<f64>],
+        command: &mut [f64],
+    ) -> BodySnapshot {
+        points.copy_from_slice(&self.points);
+        command.copy_from_slice(&self.command);
+        self.load
+    }
+    fn k(&self) -> u64 {
+        self.k
+    }
+    fn last(&self) -> u64 {
+        self.last
+    }
+    fn finish(self: Box<Self>) -> RunOutput {
+        unreachable!("a finished copy is never finished again (EnvBatch::finish checks `over`)")
+    }
+}
+
 impl<W: World + Send> Driven for Engine<Puppet, W> {
-    fn observe(&mut self, shape: &EnvShape, obs: ObsRows<'_>) -> Result<(), CoreError> {
+    fn observe(&mut self, shape: &EnvShape, obs: ObsRows<'_>) -> Result<bool, CoreError> {
         self.begin_step();
         self.sense_all();
         for e in &mut self.edges {
@@ -100,6 +161,7 @@ impl<W: World + Send> Driven for Engine<Puppet, W> {
         obs.sensors.fill(0.0);
         obs.inbox.fill(0.0);
         obs.inbox_mask.fill(false);
+        let mut any_alive = false;
         for id in 0..shape.n {
             let p = self.layout.pos_of(id as u32);
             let alive = self.live.alive[p];
@@ -107,6 +169,7 @@ impl<W: World + Send> Driven for Engine<Puppet, W> {
             if !alive {
                 continue;
             }
+            any_alive = true;
             let row = &mut obs.sensors[id * s_w..(id + 1) * s_w];
             if let Some(local) = &self.agents[p].local {
                 match &local.arm {
@@ -137,7 +200,7 @@ impl<W: World + Send> Driven for Engine<Puppet, W> {
                 }
             }
         }
-        Ok(())
+        Ok(any_alive)
     }
 
     fn act(&mut self, shape: &EnvShape, act: &ActRows<'_>) -> Result<(), CoreError> {
