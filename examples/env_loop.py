@@ -50,7 +50,7 @@ def transport_pi_as_a_policy(k: float = 1.5, k_i: float = 0.4) -> float:
     env = coop.Env(sc, record=True, autoreset=False)
     obs, info = env.reset()
     integral = np.zeros((env.n, 2))
-    while env._core.running(0):
+    while env.running(0):
         e = V_GOAL - obs["sensors"][0, :, :2]
         integral = integral + e * env.dt_s
         obs, *_ = env.step(k * e + k_i * integral)

@@ -1,7 +1,8 @@
 """Python agents (coop.Agent) run by the same loop as the Rust ones: the ports of transport_pi
 and consensus reproduce the built-in agents bit for bit — through noise, and through a lossy,
-delayed channel with a crash — which is what shows the seam is honest: the Python agents see
-what a Rust agent sees, no more, and their messages meet the same channel."""
+delayed channel with a crash — which is what shows the seam is honest: the runtime hands a
+Python agent what it hands a Rust agent (its context, its readings, its inbox, an outbox of its
+own), and their messages meet the same channel."""
 
 import numpy as np
 import pytest
@@ -51,7 +52,7 @@ def test_the_consensus_port_is_bit_identical_through_drops_latency_and_a_crash()
     sc = consensus()
     rust = coop.run(sc)
     values = sc.to_dict()["algorithm"]["values"]
-    py = coop.run(sc, agents=lambda c: Consensus(c, values=values))
+    py = coop.run(sc, agents=lambda c: Consensus(c, value=values[c.id]))
     assert same(rust.estimates["x"], py.estimates["x"])
     for f in ("msgs_sent", "msgs_dropped", "msgs_received"):
         assert np.array_equal(getattr(rust.network, f), getattr(py.network, f)), f
@@ -66,9 +67,11 @@ def test_a_scenario_names_its_agent_class():
     d = sc.to_dict()
     values = d["algorithm"]["values"]
     d["algorithm"] = coop.algorithms.Python(message_width=2, agent="coop.agents.consensus:Consensus",
-                                            params={"values": values})
+                                            params={"per_robot": {"value": values}})
     py = coop.run(d)
     assert same(coop.run(sc).estimates["x"], py.estimates["x"])
+    swept = coop.sweep([d, sc])  # a sweep runs Python agents too, in order
+    assert same(swept[0].estimates["x"], py.estimates["x"]) and same(swept[1].estimates["x"], py.estimates["x"])
     d["algorithm"] = coop.algorithms.Python(message_width=2)
     with pytest.raises(coop.ScenarioError, match="algorithm.agent"):
         coop.run(d)
@@ -109,6 +112,26 @@ def test_rules_are_the_rust_agents_rules():
         coop.run(sc, agents=_Nan)
     with pytest.raises(ValueError, match="one agent per robot"):
         coop.run(sc, agents=[_Nan(coop.Context(0, (), 0.01))])
+
+
+def test_an_agent_cannot_see_what_other_robots_send():
+    class Peek(coop.Agent):
+        message_width = 1
+        seen = []
+
+        def exchange(self, inbox, outbox):
+            outbox.broadcast([float(self.context.id)])
+            buf = outbox._values
+            Peek.seen.append(buf.base is None or buf.base.size == buf.size)
+
+        def act(self):
+            return (0.0, 0.0)
+
+    sc = coop.Scenario(payload=coop.Payload.disc(radius_m=1.0, mass_kg=1.0), robots=coop.robots.on_circle(n=6, radius_m=1.0),
+                       graph=coop.graph.ring(), algorithm=coop.algorithms.Python(message_width=1), duration_s=0.03,
+                       dt_s=0.01)
+    coop.run(sc, agents=Peek)
+    assert Peek.seen and all(Peek.seen)  # its outbox is its own buffer, not a view of the team's
 
 
 def test_an_agent_sees_only_its_own_context():

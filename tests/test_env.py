@@ -45,7 +45,7 @@ def test_a_policy_reproduces_coop_run():
     obs, info = env.reset()
     integral = np.zeros((5, 2))
     v_des = np.array([0.1, 0.0])
-    while env._core.running(0):
+    while env.running(0):
         e = v_des - obs["sensors"][0, :, :2]
         integral = integral + e * 0.01
         obs, *_ = env.step(1.5 * e + 0.4 * integral)
@@ -121,10 +121,12 @@ def test_manipulators():
 
 
 def test_bad_input_is_refused_with_its_name():
-    with pytest.raises(ValueError, match="scenario.algorithm.kind"):
+    with pytest.raises(ValueError, match="algorithm.kind"):
         coop.Env(coop.paper.berman.scenario(1, duration_s=0.1))
     with pytest.raises(ValueError, match="num_envs"):
         coop.Env(scenario(), num_envs=0)
+    with pytest.raises(coop.ScenarioError, match="num_envs: 1000000000 copies need"):
+        coop.Env(scenario(), num_envs=10**9)  # refused before anything is built
     with pytest.raises(coop.ScenarioError, match="rounds_per_step"):
         coop.Env(scenario(width=1, rounds_per_step=2))
     env = coop.Env(scenario(width=1), num_envs=2)
@@ -183,18 +185,21 @@ def test_the_example_loops(root):
     assert mod.transport_pi_as_a_policy() == 0.0
     h = mod.random_search()
     assert h[0] == pytest.approx(-1.0, rel=0.05)  # θ = 0: the load stays at rest, 100 steps of −(0.1 m/s)²
-    assert h[-1] > 10 * h[0]
+    assert h[-1] > h[0] / 10  # at least ten times closer to the goal velocity (measured: −1.0 → −0.017)
 
 
-def test_copy_false_reuses_the_arrays_and_says_the_same():
-    """copy=False returns the same arrays every call, holding what copy=True returns."""
+@pytest.mark.parametrize("autoreset", [True, False])
+def test_copy_false_reuses_the_arrays_and_says_the_same(autoreset):
+    """copy=False returns the same arrays every call, holding what copy=True returns — also
+    at the step after t = duration without autoreset, which shows the last observation again."""
     sc = scenario(width=2, duration_s=0.2, noise=coop.Noise(velocity_std_m_s=0.01))
-    a, b = coop.Env(sc, num_envs=3), coop.Env(sc, num_envs=3, copy=False)
+    a = coop.Env(sc, num_envs=3, autoreset=autoreset)
+    b = coop.Env(sc, num_envs=3, copy=False, autoreset=autoreset)
     oa, ia = a.reset(seed=2)
     ob, ib = b.reset(seed=2)
     first = ob["sensors"]
     rng = np.random.default_rng(0)
-    for _ in range(25):
+    for _ in range(25 if autoreset else 21):
         act = {"command": rng.normal(size=(3, 4, 2)), "message": rng.normal(size=(3, 4, 2))}
         ra, rb = a.step(act), b.step(act)
         for x, y in zip(ra[1:4], rb[1:4]):
@@ -204,3 +209,42 @@ def test_copy_false_reuses_the_arrays_and_says_the_same():
         for k in ra[4]:
             assert np.array_equal(ra[4][k], rb[4][k]), k
     assert rb[0]["sensors"] is first and rb[4]["step"].dtype == np.int64
+    if not autoreset:  # the 21st step played t = duration again: same observation, same step
+        assert np.all(rb[4]["step"] == 20) and rb[3].all() and not rb[2].any()
+        with pytest.raises(ValueError, match="reset"):
+            b.step(act)
+    else:
+        with pytest.raises(ValueError, match="also an input"):
+            b.step({"command": np.zeros((3, 4, 2)), "message": b._obs["inbox"]})
+
+
+def test_two_threads_on_one_env_do_not_deadlock():
+    import threading
+
+    env = coop.Env(scenario(duration_s=100.0), num_envs=128)
+    env.reset()
+    a = np.full((128, 4, 2), 0.05)
+
+    def work():
+        for _ in range(20):
+            env.step(a)
+
+    ts = [threading.Thread(target=work) for _ in range(2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join(timeout=60)
+    assert not any(t.is_alive() for t in ts)
+
+
+def test_results_name_their_copys_seed_and_need_recording():
+    env = coop.Env(scenario(duration_s=0.05), num_envs=2, record=True, autoreset=False)
+    env.reset(seed=7)
+    while env.running(0):
+        env.step(np.zeros((2, 4, 2)))
+    r0, r1 = env.result(0), env.result(1)
+    assert r0.scenario["seed"] == 7 and r1.scenario["seed"] != 7
+    with pytest.raises(coop.NotRecorded, match="record=True"):
+        coop.Env(scenario()).result()
+    with pytest.raises(ValueError, match="copy"):
+        env.render(copy=2)

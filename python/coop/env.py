@@ -67,7 +67,10 @@ class Env:
     each copy's recording (``env.result(copy)``); off by default (a batch for learning keeps
     nothing). ``threads``: 0 one per core, 1 serial. ``copy=False``: every call returns the same
     arrays (and dicts), overwritten by the next call — no allocation per step, for a policy that
-    reads each observation before stepping again; copy what you keep."""
+    reads each observation before stepping again; copy what you keep, and do not pass them back
+    as actions (refused). It holds the GIL while stepping; ``copy=True`` releases it for steps
+    of more than 256 robot-steps. Rewards see ``state()["command"]``, the commands as applied
+    (zero for crashed robots)."""
 
     def __init__(self, scenario: ScenarioLike, num_envs: int = 1, *, reward: Reward | str | Callable | None = None,
                  autoreset: bool = True, record: bool = False, threads: int = 0, copy: bool = True) -> None:
@@ -89,6 +92,9 @@ class Env:
         self.dt_s: float = float(self.scenario["dt_s"])
         self.neighbors: np.ndarray = self._core.neighbors
         self.reward = _resolve_reward(reward)
+        self.record = bool(record)
+        #: The index of the last step of an episode (its observation is of t = duration).
+        self.last_step: int = s["steps"]
         self._obs: dict[str, np.ndarray] | None = None
 
     # -- stepping -------------------------------------------------------------------------
@@ -125,7 +131,8 @@ class Env:
         obs, rewards, terminated, truncated, infos = self._core.step(command, message, send)
         self._obs = obs
         if self.reward is not None:
-            r = np.asarray(self.reward(self, self.state(), command), dtype=np.float64)
+            st = self.state()
+            r = np.asarray(self.reward(self, st, st["command"]), dtype=np.float64)
             rewards[:] = r.reshape(self.num_envs, -1)
             rewards[infos["reset"]] = 0.0
         return obs, rewards, terminated, truncated, infos
@@ -137,10 +144,25 @@ class Env:
         manipulators); ``command`` (B, n, C) what each robot applied last step."""
         return self._core.state()
 
+    def running(self, copy: int = 0) -> bool:
+        """Whether copy ``copy`` has been reset and has not yet played its last step."""
+        return self._core.running(self._copy(copy))
+
     def result(self, copy: int = 0) -> Result:
-        """Copy ``copy``'s run so far as a :class:`coop.Result` (``record=True``); the copy is
-        left to be reset."""
-        return Result(self._core.finish(int(copy)))
+        """Copy ``copy``'s run so far as a :class:`coop.Result` (needs ``record=True``); its
+        ``scenario["seed"]`` is the seed the copy ran with. The copy keeps its last state and
+        must be reset before it steps again. With autoreset, an episode's recording is lost
+        when the copy resets: take it before."""
+        if not self.record:
+            from .errors import NotRecorded
+
+            raise NotRecorded("result: this environment records nothing: make it with coop.Env(..., record=True)")
+        return Result(self._core.finish(self._copy(copy)))
+
+    def _copy(self, copy: int) -> int:
+        if isinstance(copy, bool) or not isinstance(copy, (int, np.integer)) or not 0 <= copy < self.num_envs:
+            raise ValueError(f"copy: must be a whole number in [0, {self.num_envs}), got {copy!r}")
+        return int(copy)
 
     @property
     def warnings(self) -> list[tuple[str, list[int], str]]:
@@ -152,7 +174,7 @@ class Env:
         their last forces, drawn with matplotlib's Agg backend (no display needed)."""
         from .envs.render import frame
 
-        return frame(self, copy)
+        return frame(self, self._copy(copy))
 
     # -- helpers --------------------------------------------------------------------------
 

@@ -97,7 +97,9 @@ def run(scenario: ScenarioLike, progress: Union[bool, Callable[[int, int], Any],
 
 
 def _run_quiet(d: dict) -> Result:
-    return Result(_coop.run(d, None))
+    from .agents import is_outside, run_agents
+
+    return run_agents(d) if is_outside(d) else Result(_coop.run(d, None))
 
 
 def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None, threads: int | None = None) -> list[Result]:
@@ -124,6 +126,13 @@ def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None, t
         threads = _whole("threads", threads)
         if threads > _coop.MAX_THREADS:
             raise ValueError(f"threads: must be at most {_coop.MAX_THREADS} (0: one per core), got {threads}")
+    from .agents import is_outside
+
+    if executor is None and any(is_outside(d) for d in ds):
+        # Python agents run in this process, one scenario at a time; the rest in one batch.
+        native = [d for d in ds if not is_outside(d)]
+        done = iter(sweep(native, threads=threads) if native else [])
+        return [_run_quiet(d) if is_outside(d) else next(done) for d in ds]
     if executor is None:
         return [Result(r) for r in _coop.run_batch(ds, 0 if threads is None else int(threads))]
     if threads is not None:

@@ -5,7 +5,7 @@
 mod common;
 
 use coop_core::algorithms::python::PythonSpec;
-use coop_core::net::{ChannelModel, Crash};
+use coop_core::net::{ChannelModel, Crash, LinkFailure};
 use coop_core::record::Col;
 use coop_core::scenario::{AlgorithmSpec, GraphSpec, NoiseSpec, Plan, ScenarioSpec};
 use coop_core::sim::env::{Actions, EnvBatch, Messages, Observations, StepInfo};
@@ -130,7 +130,7 @@ fn a_transport_pi_policy_reproduces_the_built_in_run() {
 }
 
 /// Metropolis consensus as a policy: the messages arrive as the built-in agent's do (latency 2
-/// rounds, 20 % drops, a crash at 0.3 s), so the values agree bit for bit, and so do the message
+/// rounds, 20 % drops, a link down from 0.2 to 0.6 s, a crash at 0.3 s), so the values agree bit for bit, and so do the message
 /// counts (the bytes differ: two f64 against an f64 and a varint).
 #[test]
 fn a_consensus_policy_reproduces_the_built_in_run_through_a_lossy_channel() {
@@ -141,6 +141,12 @@ fn a_consensus_policy_reproduces_the_built_in_run_through_a_lossy_channel() {
             latency_rounds: 2,
             drop_prob: 0.2,
             crashes: vec![Crash { robot: 3, t_s: 0.3 }],
+            link_failures: vec![LinkFailure {
+                a: 1,
+                b: 2,
+                t0_s: 0.2,
+                t1_s: 0.6,
+            }],
             ..ChannelModel::default()
         },
     );
@@ -284,7 +290,7 @@ fn bad_actions_and_built_in_algorithms_are_refused() {
     let spec = common::berman(&[0.0, 180.0], 1.0, 0.0, 0.05);
     let e = EnvBatch::new(Plan::build(spec.clone()).unwrap(), 1, false, false, 1);
     let msg = e.err().unwrap().to_string();
-    assert!(msg.contains("scenario.algorithm.kind"), "{msg}");
+    assert!(msg.contains("algorithm.kind"), "{msg}");
     let mut e = env(python(&spec, 0), 2, false, false, 1);
     let mut b = Bufs::new(&e);
     let (o, i) = b.split();

@@ -13,6 +13,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::Mutex;
 
+/// A batch of copies of one scenario driven from Python (`coop.Env` wraps it): the core's
+/// [`EnvBatch`] behind a mutex (a pyclass must be `Sync`; calls from two threads take turns),
+/// with the arrays it reuses when made with `copy=False`.
 #[pyclass(module = "coop._coop")]
 pub struct EnvCore {
     batch: Mutex<EnvBatch>,
@@ -21,21 +24,24 @@ pub struct EnvCore {
     shape: EnvShape,
     copies: usize,
     dt_s: f64,
+    /// The last step of a run (t = duration).
+    steps: u64,
 }
 
 /// One call's outputs, owned until they are moved into numpy arrays.
-struct Out {
-    sensors: Vec<f64>,
-    inbox: Vec<f64>,
-    mask: Vec<bool>,
-    alive: Vec<bool>,
-    step: Vec<u64>,
-    trunc: Vec<bool>,
-    reset: Vec<bool>,
+pub(crate) struct Out {
+    // Fields read by `env_reuse` when it copies them out.
+    pub(crate) sensors: Vec<f64>,
+    pub(crate) inbox: Vec<f64>,
+    pub(crate) mask: Vec<bool>,
+    pub(crate) alive: Vec<bool>,
+    pub(crate) step: Vec<u64>,
+    pub(crate) trunc: Vec<bool>,
+    pub(crate) reset: Vec<bool>,
 }
 
 impl Out {
-    fn new(b: usize, s: &EnvShape) -> Self {
+    pub(crate) fn new(b: usize, s: &EnvShape) -> Self {
         Self {
             sensors: vec![0.0; b * s.n * s.sensor_width],
             inbox: vec![0.0; b * s.n * s.slots * s.message_width],
@@ -47,7 +53,7 @@ impl Out {
         }
     }
 
-    fn views(&mut self) -> (Observations<'_>, StepInfo<'_>) {
+    pub(crate) fn views(&mut self) -> (Observations<'_>, StepInfo<'_>) {
         (
             Observations {
                 sensors: &mut self.sensors,
@@ -60,6 +66,15 @@ impl Out {
                 truncated: &mut self.trunc,
                 reset: &mut self.reset,
             },
+        )
+    }
+
+    /// What the outputs derive from the core's: terminated = ¬alive, t = k·dt, k as i64.
+    pub(crate) fn derived(&self, dt_s: f64) -> (Vec<bool>, Vec<f64>, Vec<i64>) {
+        (
+            self.alive.iter().map(|a| !a).collect(),
+            self.step.iter().map(|&k| k as f64 * dt_s).collect(),
+            self.step.iter().map(|&k| k as i64).collect(),
         )
     }
 
@@ -117,9 +132,11 @@ fn shaped<'py, T: numpy::Element>(
     Ok(a.into_pyarray(py).into_any())
 }
 
-/// Robot-steps below which a call keeps the GIL: releasing and taking it back costs more than
-/// such a step.
-const DETACH_ABOVE: usize = 256;
+/// Robot-steps above which a call releases the GIL while it steps. Releasing and taking it back
+/// costs about a microsecond; a step of 256 robot-steps takes 100 µs or more (≈ 0.4 µs per
+/// robot-step at best, `docs/benchmarks.md`), one of a single 20-robot env ≈ 7 µs, where the
+/// microsecond is 15 % of the call.
+const DETACH_ABOVE_ROBOT_STEPS: usize = 256;
 
 fn shape_err(name: &str, want: &str, got: &[usize]) -> PyErr {
     PyValueError::new_err(format!("{name}: expected shape {want}, got {got:?}"))
@@ -131,13 +148,13 @@ fn data<'a, T: numpy::Element>(name: &str, a: &'a PyReadonlyArrayDyn<'_, T>) -> 
         .map_err(|_| PyValueError::new_err(format!("{name}: must be a C-contiguous array")))
 }
 
-/// Runs `f` (the GIL released when the call steps more than [`DETACH_ABOVE`] robots).
+/// Runs `f` (the GIL released when the call steps more than [`DETACH_ABOVE_ROBOT_STEPS`] robots).
 fn run_core<T: Send>(
     py: Python<'_>,
     work: usize,
     f: impl FnOnce() -> Result<T, CoreError> + Send,
 ) -> PyResult<T> {
-    if work > DETACH_ABOVE {
+    if work > DETACH_ABOVE_ROBOT_STEPS {
         py.detach(|| guard(f))
     } else {
         guard(f)
@@ -171,12 +188,14 @@ impl EnvCore {
             reused,
             shape: batch.shape(),
             dt_s: batch.plan().spec.dt_s,
+            steps: batch.plan().steps,
             copies: num_envs,
             batch: Mutex::new(batch),
         })
     }
 
-    /// {"num_envs", "n", "slots", "message_width", "sensor_width", "command_width", "dof"}.
+    /// {"num_envs", "n", "slots", "message_width", "sensor_width", "command_width", "dof",
+    /// "steps"} (steps: the index of the last step, at t = duration).
     #[getter]
     fn shape<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -188,13 +207,14 @@ impl EnvCore {
         d.set_item("sensor_width", s.sensor_width)?;
         d.set_item("command_width", s.command_width)?;
         d.set_item("dof", s.dof)?;
+        d.set_item("steps", self.steps)?;
         Ok(d)
     }
 
     /// (n, slots) neighbour ids of each robot's inbox slots, −1 past its degree.
     #[getter]
     fn neighbors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = self.lock()?.neighbors().to_vec();
+        let v = self.lock(py)?.neighbors().to_vec();
         Ok(v.into_pyarray(py)
             .reshape(vec![self.shape.n, self.shape.slots])?
             .into_any())
@@ -203,19 +223,19 @@ impl EnvCore {
     /// The scenario's (normalized) dict, as every copy runs it (its seed is the base seed).
     #[getter]
     fn scenario<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pythonize::pythonize(py, &self.lock()?.plan().spec)?)
+        Ok(pythonize::pythonize(py, &self.lock(py)?.plan().spec)?)
     }
 
     /// Whether copy `copy` has been reset and has not yet played its last step.
     #[pyo3(signature = (copy=0))]
-    fn running(&self, copy: usize) -> PyResult<bool> {
-        Ok(self.lock()?.running(copy))
+    fn running(&self, py: Python<'_>, copy: usize) -> PyResult<bool> {
+        Ok(self.lock(py)?.running(copy))
     }
 
     /// [(code, robots, text)] the scenario and its algorithm warn about.
-    fn warnings(&self) -> PyResult<Vec<(String, Vec<u32>, String)>> {
+    fn warnings(&self, py: Python<'_>) -> PyResult<Vec<(String, Vec<u32>, String)>> {
         Ok(self
-            .lock()?
+            .lock(py)?
             .warnings()
             .iter()
             .map(|w| (w.code.to_string(), w.robots.clone(), w.text.clone()))
@@ -226,12 +246,10 @@ impl EnvCore {
     /// infos {"step", "t_s", "reset"}.
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(&self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyTuple>> {
-        let mut batch = self.lock()?;
+        let mut batch = self.lock(py)?;
         let b = &mut *batch;
         if let Some(r) = &self.reused {
-            return r
-                .fill(py, self.dt_s, false, |o, i| b.reset(seed, o, i))
-                .map_err(|e| e.into_pyerr(py));
+            return r.fill(py, self.dt_s, false, |o, i| b.reset(seed, o, i));
         }
         let mut out = Out::new(self.copies, &self.shape);
         let out = run_core(py, usize::MAX, || {
@@ -299,16 +317,14 @@ impl EnvCore {
             (Some(values), Some(true)) => Messages::PerNeighbor { values, send: sd },
             _ => Messages::None,
         };
-        let mut batch = self.lock()?;
+        let mut batch = self.lock(py)?;
         let bt = &mut *batch;
         if let Some(r) = &self.reused {
             let actions = Actions {
                 command: c,
                 messages,
             };
-            return r
-                .fill(py, self.dt_s, true, |o, i| bt.step(actions, o, i))
-                .map_err(|e| e.into_pyerr(py));
+            return r.fill(py, self.dt_s, true, |o, i| bt.step(actions, o, i));
         }
         let mut out = Out::new(b, &s);
         let out = run_core(py, b * n, || {
@@ -335,7 +351,7 @@ impl EnvCore {
         let mut twist = vec![0.0; b * 3];
         let mut points = vec![0.0; b * s.n * 2];
         let mut command = vec![0.0; b * s.n * s.command_width];
-        let batch = self.lock()?;
+        let batch = self.lock(py)?;
         for c in 0..b {
             let mut p = [0.0; 3];
             let mut t = [0.0; 3];
@@ -367,17 +383,32 @@ impl EnvCore {
     /// Copy `copy`'s run so far as `coop.run`'s raw result (recording, counters, warnings).
     #[pyo3(signature = (copy=0))]
     fn finish<'py>(&self, py: Python<'py>, copy: usize) -> PyResult<Bound<'py, PyAny>> {
-        let mut batch = self.lock()?;
+        let mut batch = self.lock(py)?;
         let bt = &mut *batch;
-        let (plan, out) = run_core(py, usize::MAX, || Ok((bt.plan().clone(), bt.finish(copy)?)))?;
+        let (plan, out) = run_core(py, usize::MAX, || {
+            let mut plan = bt.plan().clone();
+            plan.spec.seed = bt.seed_of(copy).unwrap_or(plan.spec.seed);
+            Ok((plan, bt.finish(copy)?))
+        })?;
         results::to_python(py, plan, out)
     }
 }
 
 impl EnvCore {
-    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, EnvBatch>> {
-        self.batch
-            .lock()
-            .map_err(|_| PyValueError::new_err("the environment failed in an earlier call"))
+    /// The batch, waited for with the GIL released (another thread may be stepping it with the
+    /// GIL released: waiting with it held would deadlock both).
+    fn lock(&self, py: Python<'_>) -> PyResult<std::sync::MutexGuard<'_, EnvBatch>> {
+        loop {
+            match self.batch.try_lock() {
+                Ok(g) => return Ok(g),
+                Err(std::sync::TryLockError::Poisoned(_)) => {
+                    return Err(PyValueError::new_err(
+                        "the environment failed in an earlier call",
+                    ));
+                }
+                // Wait for the other thread without the GIL, then take the lock with it.
+                Err(std::sync::TryLockError::WouldBlock) => py.detach(|| drop(self.batch.lock())),
+            }
+        }
     }
 }

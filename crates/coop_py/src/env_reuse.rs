@@ -1,15 +1,25 @@
-//! `EnvCore(copy=False)`: the step's outputs written into the same numpy arrays every call
-//! (and returned in the same tuple), so a small batch pays for no allocation and no new Python
-//! object per step. The arrays are overwritten by the next `step` or `reset`; `coop.Env`
-//! documents it.
+//! `EnvCore(copy=False)`: every call writes its outputs into the same numpy arrays and returns
+//! them in the same tuple, so a small batch allocates no array and no Python object per step.
+//! The arrays are overwritten by the next `step` or `reset`; `coop.Env` documents it.
+//!
+//! The core writes into Rust-owned buffers ([`Out`]); they are copied into the arrays through
+//! numpy's borrow checking (`try_readwrite`), so an output array passed back as an input of the
+//! same call is refused by name instead of being read while it is written, and nothing is read
+//! from the arrays (whatever Python wrote into them). The whole call holds the GIL.
 
+use crate::env::Out;
 use coop_core::error::CoreError;
 use coop_core::sim::env::{EnvShape, Observations, StepInfo};
 use numpy::{PyArrayDyn, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use std::sync::Mutex;
 
+/// The arrays (and the tuples holding them) every call of a `copy=False` environment returns,
+/// and the Rust-side buffers the core writes first.
 pub struct Reused {
+    scratch: Mutex<Out>,
     sensors: Py<PyArrayDyn<f64>>,
     inbox: Py<PyArrayDyn<f64>>,
     mask: Py<PyArrayDyn<bool>>,
@@ -27,6 +37,31 @@ pub struct Reused {
 
 fn zeros<'py, T: numpy::Element>(py: Python<'py>, shape: &[usize]) -> Bound<'py, PyArrayDyn<T>> {
     PyArrayDyn::<T>::zeros(py, numpy::ndarray::IxDyn(shape), false)
+}
+
+/// Copies `from` into the array `name`, refusing an array that is borrowed (an input of this
+/// call) or has been made non-contiguous.
+fn put<T: numpy::Element + Copy>(
+    py: Python<'_>,
+    name: &str,
+    to: &Py<PyArrayDyn<T>>,
+    from: &[T],
+) -> PyResult<()> {
+    let mut rw = to.bind(py).try_readwrite().map_err(|e| {
+        PyValueError::new_err(format!(
+            "{name}: this output array of the environment (copy=False) is also an input of this call ({e}): pass a copy"
+        ))
+    })?;
+    let out = rw.as_slice_mut().map_err(|_| {
+        PyValueError::new_err(format!("{name}: the output array was made non-contiguous"))
+    })?;
+    if out.len() != from.len() {
+        return Err(PyValueError::new_err(format!(
+            "{name}: the output array was resized"
+        )));
+    }
+    out.copy_from_slice(from);
+    Ok(())
 }
 
 impl Reused {
@@ -64,6 +99,7 @@ impl Reused {
         )?
         .unbind();
         Ok(Self {
+            scratch: Mutex::new(Out::new(b, s)),
             sensors: sensors.unbind(),
             inbox: inbox.unbind(),
             mask: mask.unbind(),
@@ -79,78 +115,37 @@ impl Reused {
         })
     }
 
-    /// Runs `f` on views of the arrays (the GIL held: nothing else touches them meanwhile),
-    /// then derives the rest (terminated = ¬alive, t = k·dt, rewards zero); returns the tuple
-    /// of a step (`with_step`) or of a reset.
+    /// Runs `f` on the Rust-side buffers, copies them into the arrays, and returns the tuple of
+    /// a step (`with_step`) or of a reset.
     pub fn fill<'py>(
         &self,
         py: Python<'py>,
         dt_s: f64,
         with_step: bool,
         f: impl FnOnce(Observations<'_>, StepInfo<'_>) -> Result<(), CoreError>,
-    ) -> Result<Bound<'py, PyTuple>, crate::errors::Failure> {
-        // SAFETY: the arrays are this object's own, C-contiguous and created by it; the GIL is
-        // held for the whole call, so no Python code can read or resize them meanwhile, and the
-        // slices do not outlive it.
-        let (sensors, inbox, mask, alive, trunc, reset) = unsafe {
-            (
-                self.sensors.bind(py).as_slice_mut(),
-                self.inbox.bind(py).as_slice_mut(),
-                self.mask.bind(py).as_slice_mut(),
-                self.alive.bind(py).as_slice_mut(),
-                self.truncated.bind(py).as_slice_mut(),
-                self.reset.bind(py).as_slice_mut(),
-            )
-        };
-        let (sensors, inbox, mask, alive, trunc, reset) = (
-            sensors.expect("contiguous"),
-            inbox.expect("contiguous"),
-            mask.expect("contiguous"),
-            alive.expect("contiguous"),
-            trunc.expect("contiguous"),
-            reset.expect("contiguous"),
-        );
-        let mut step = vec![0u64; trunc.len()];
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        // Only the caller's batch lock reaches here, so the scratch is never contended.
+        let mut out = self
+            .scratch
+            .lock()
+            .map_err(|_| PyValueError::new_err("the environment failed in an earlier call"))?;
         crate::errors::guard(|| {
-            f(
-                Observations {
-                    sensors,
-                    inbox,
-                    inbox_mask: mask,
-                    alive,
-                },
-                StepInfo {
-                    step: &mut step,
-                    truncated: trunc,
-                    reset,
-                },
-            )
-        })?;
-        // SAFETY: as above.
-        unsafe {
-            let alive = self.alive.bind(py).as_slice().expect("contiguous");
-            for (t, a) in self
-                .terminated
-                .bind(py)
-                .as_slice_mut()
-                .expect("contiguous")
-                .iter_mut()
-                .zip(alive)
-            {
-                *t = !a;
-            }
-            let t_s = self.t_s.bind(py).as_slice_mut().expect("contiguous");
-            let ks = self.step.bind(py).as_slice_mut().expect("contiguous");
-            for ((t, out), &k) in t_s.iter_mut().zip(ks.iter_mut()).zip(&step) {
-                *t = k as f64 * dt_s;
-                *out = k as i64;
-            }
-            self.rewards
-                .bind(py)
-                .as_slice_mut()
-                .expect("contiguous")
-                .fill(0.0);
-        }
+            let (o, i) = out.views();
+            f(o, i)
+        })
+        .map_err(|e| e.into_pyerr(py))?;
+        let (terminated, t_s, step) = out.derived(dt_s);
+        put(py, "sensors", &self.sensors, &out.sensors)?;
+        put(py, "inbox", &self.inbox, &out.inbox)?;
+        put(py, "inbox_mask", &self.mask, &out.mask)?;
+        put(py, "alive", &self.alive, &out.alive)?;
+        put(py, "truncated", &self.truncated, &out.trunc)?;
+        put(py, "reset", &self.reset, &out.reset)?;
+        put(py, "terminated", &self.terminated, &terminated)?;
+        put(py, "t_s", &self.t_s, &t_s)?;
+        put(py, "step", &self.step, &step)?;
+        let zero = vec![0.0; terminated.len()];
+        put(py, "rewards", &self.rewards, &zero)?;
         Ok(if with_step {
             self.step_tuple.bind(py).clone()
         } else {

@@ -161,12 +161,21 @@ def _import(ref: str) -> Any:
 
 
 def build_team(spec: Any, contexts: list[Context], params: dict) -> list[Agent]:
-    """n agents from a list, a class or a factory (see the module)."""
+    """n agents from a list, a class or a factory (see the module). A class gets ``params`` as
+    keyword arguments, except ``per_robot``: a table of lists, one entry per robot, of which
+    each robot gets its own (so that no agent is handed the team's data)."""
     n = len(contexts)
     if isinstance(spec, str):
         spec = _import(spec)
     if isinstance(spec, type):
-        return [spec(c, **params) for c in contexts]
+        shared = {k: v for k, v in params.items() if k != "per_robot"}
+        per = params.get("per_robot") or {}
+        if not isinstance(per, dict):
+            raise ScenarioError("algorithm.params.per_robot", "must be a table of lists, one entry per robot")
+        for k, v in per.items():
+            if not isinstance(v, (list, tuple)) or len(v) != n:
+                raise ScenarioError(f"algorithm.params.per_robot.{k}", f"needs one entry per robot ({n})")
+        return [spec(c, **shared, **{k: v[c.id] for k, v in per.items()}) for c in contexts]
     if callable(spec) and not isinstance(spec, Agent):
         return [spec(c) for c in contexts]
     team = list(spec)

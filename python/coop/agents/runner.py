@@ -58,13 +58,13 @@ def run_agents(scenario: dict, agents: Any = None) -> Result:
     probe_specs = dict(getattr(team[0], "probes", {}) or {}) if keep_probes else {}
     width = sum(probe_specs.values())
     probe_rows: list[np.ndarray] = []
-    last = int(round(float(env.scenario["duration_s"]) / env.dt_s))
+    last = env.last_step
 
     command = np.zeros((1, n, c_w))
     message = np.zeros((1, n, k_n, max(w, 1)))[..., :w]
     send = np.zeros((1, n, k_n), dtype=bool)
     obs, info = env.reset()
-    while env._core.running(0):
+    while env.running(0):
         k = int(info["step"][0])
         t_s = k * env.dt_s
         sensors, alive = obs["sensors"][0], obs["alive"][0]
@@ -79,19 +79,27 @@ def run_agents(scenario: dict, agents: Any = None) -> Result:
             a.sense(_local(k, t_s, sensors[i], env.dof))
             if rounds > 0:
                 items = [(int(nb[i, s]), inbox[i, s].copy()) for s in range(k_n) if mask[i, s]]
-                out = Outbox(i, contexts[i].neighbors, message[0, i], send[0, i], w)
+                # Its own buffers: an agent sees nothing of what the others send.
+                mine, mine_send = np.zeros((k_n, w)), np.zeros(k_n, dtype=bool)
+                out = Outbox(i, contexts[i].neighbors, mine, mine_send, w)
                 a.exchange(Inbox(items), out)
+                message[0, i], send[0, i] = mine, mine_send
                 any_list = any_list or out.sent
             u = np.asarray(a.act(), dtype=np.float64).reshape(-1)
-            if u.shape[0] > c_w:
-                raise ValueError(f"robot {i}: act() returned {u.shape[0]} values, the robot takes {c_w}")
+            if u.shape[0] > c_w or (env.dof == 0 and u.shape[0] != 2):
+                want = "a force (2 values)" if env.dof == 0 else f"at most {c_w} generalized forces"
+                raise ValueError(f"robot {i}: act() returned {u.shape[0]} values, the robot takes {want}")
             command[0, i, : u.shape[0]] = u
             command[0, i, u.shape[0]:] = 0.0
         if width and (k % every == 0 or k == last):
             row = np.full((n, width), np.nan)
             for i in range(n):
                 if alive[i]:
-                    row[i] = np.asarray(team[i].probe(), dtype=np.float64).reshape(width)
+                    p = np.asarray(team[i].probe(), dtype=np.float64).reshape(-1)
+                    if p.shape[0] != width:
+                        raise ValueError(f"robot {i}: probe() returned {p.shape[0]} values, its probes "
+                                         f"{probe_specs} declare {width}")
+                    row[i] = p
             probe_rows.append(row)
         act: Any
         if w and send.any():

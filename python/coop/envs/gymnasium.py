@@ -42,10 +42,9 @@ steps since the episode began), ``t_s`` (s) and, for the vector env, ``reset`` (
 started a new episode: its action was unused, its reward is 0).
 
 Autoreset (vector env): next-step (``AutoresetMode.NEXT_STEP``, as :class:`coop.Env`): the step
-after one that returned ``truncated`` returns the copy's new episode's first observation. A copy
-whose robots have all crashed cannot be reset on its own (:class:`coop.Env` resets a copy at
-its duration only): it keeps returning ``terminated`` with reward 0 (its actions unused) until
-then, so a learner that drops the transition after every done never learns from those steps.
+after one that returned ``truncated`` — or ``terminated``, every robot of the copy crashed —
+returns the copy's new episode's first observation (its action unused, its reward 0,
+``infos["reset"]`` true).
 
 Seeds: ``reset(seed=s)`` is ``coop.Env.reset(seed=s)``: copy b's episode e draws its noise and
 drops from (s, b, e); ``reset()`` without a seed goes on to each copy's next episode; the very

@@ -20,7 +20,8 @@ import numpy as np
 
 class Reward:
     """Base of the named rewards: subclasses implement ``__call__``; ``reset(env)`` is called
-    at every :meth:`coop.Env.reset`."""
+    at every :meth:`coop.Env.reset` (not when a copy autoresets: a reward that keeps state per
+    copy should be stateless)."""
 
     name = "reward"
 

@@ -128,6 +128,34 @@ pub fn available_bytes() -> Option<u64> {
     limits.into_iter().min()
 }
 
+/// What a copy of a step API's batch holds besides its plan's estimate: its physics world
+/// (rapier's sets, phases and solver buffers; ≈ 56 KB measured for a 4-robot payload, rounded
+/// up).
+const COPY_WORLD_BYTES: u64 = 64 << 10;
+
+/// Refuses a batch of `copies` copies of `plan` ([`crate::sim::env::EnvBatch`]) that would not
+/// fit in what the machine has available, naming `num_envs`.
+pub fn check_batch(plan: &Plan, copies: u64) -> Result<(), ScenarioError> {
+    let per_copy = estimate(plan).total() + COPY_WORLD_BYTES;
+    let all = per_copy.saturating_mul(copies);
+    let need = all.saturating_add(all / 10).saturating_add(64 << 20);
+    if need <= SMALL_RUN {
+        return Ok(());
+    }
+    match available_bytes() {
+        Some(limit) if need > limit => Err(ScenarioError::new(
+            "num_envs",
+            format!(
+                "{copies} copies need ≈ {:.2} GiB ({:.1} KiB each), more than the {:.2} GiB this machine has available",
+                gib(need),
+                per_copy as f64 / 1024.0,
+                gib(limit),
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Runs below this need no look at the machine.
 const SMALL_RUN: u64 = 512 << 20;
 

@@ -51,7 +51,8 @@ pub struct StepInfo<'a> {
     pub reset: &'a mut [bool],
 }
 
-struct Copy {
+/// One copy's current episode.
+struct Episode {
     run: Box<dyn Driven>,
     episode: u64,
     notes: Notes,
@@ -61,13 +62,44 @@ struct Copy {
     taken: bool,
     /// Every robot had crashed at the last observation: the episode is over (terminated).
     all_crashed: bool,
+    /// The seed its noise and drops are drawn from ([`copy_seed`]).
+    seed: u64,
+    /// The observation of t = duration, shown again by the step that plays it (without
+    /// autoreset), whose own observation would lie past the run.
+    final_obs: Option<FinalObs>,
+}
+
+/// A copy's observation rows, kept.
+struct FinalObs {
+    sensors: Vec<f64>,
+    inbox: Vec<f64>,
+    mask: Vec<bool>,
+    alive: Vec<bool>,
+}
+
+impl FinalObs {
+    fn of(rows: &ObsRows<'_>) -> Self {
+        Self {
+            sensors: rows.sensors.to_vec(),
+            inbox: rows.inbox.to_vec(),
+            mask: rows.inbox_mask.to_vec(),
+            alive: rows.alive.to_vec(),
+        }
+    }
+
+    fn show(&self, rows: ObsRows<'_>) {
+        rows.sensors.copy_from_slice(&self.sensors);
+        rows.inbox.copy_from_slice(&self.inbox);
+        rows.inbox_mask.copy_from_slice(&self.mask);
+        rows.alive.copy_from_slice(&self.alive);
+    }
 }
 
 /// B copies of one scenario whose robots are driven from outside ([`super`]).
 pub struct EnvBatch {
     plan: Plan,
     shape: EnvShape,
-    copies: Vec<Copy>,
+    copies: Vec<Episode>,
     base_seed: u64,
     record: bool,
     autoreset: bool,
@@ -124,7 +156,7 @@ impl EnvBatch {
         let algorithm = plan.spec.algorithm.algorithm();
         let Some(external) = algorithm.external() else {
             return Err(CoreError::Env {
-                field: "scenario.algorithm.kind".into(),
+                field: "algorithm.kind".into(),
                 reason: format!(
                     "\"{}\" builds its own agents; an environment drives robots whose agents \
                      come from outside (kind \"python\")",
@@ -139,6 +171,7 @@ impl EnvBatch {
             });
         }
         debug_assert!(external.message_width <= MAX_MESSAGE_WIDTH);
+        crate::sim::memory::check_batch(&plan, copies as u64)?;
         let n = plan.n();
         let dof = plan.arms.as_ref().map_or(0, |a| {
             a.robots.iter().map(|m| m.arm.dof()).max().unwrap_or(0)
@@ -210,6 +243,12 @@ impl EnvBatch {
         &self.warnings
     }
 
+    /// The seed copy `b`'s current episode draws from (`None` before the first reset).
+    #[must_use]
+    pub fn seed_of(&self, b: usize) -> Option<u64> {
+        self.copies.get(b).map(|c| c.seed)
+    }
+
     /// Whether copy `b` has been reset and not yet played its last step.
     #[must_use]
     pub fn running(&self, b: usize) -> bool {
@@ -270,11 +309,14 @@ impl EnvBatch {
         self.for_each(None, obs, info, &all)
     }
 
-    fn build_copy(&self, b: usize, episode: u64) -> Result<Copy, CoreError> {
+    fn build_copy(&self, b: usize, episode: u64) -> Result<Episode, CoreError> {
         let mut plan = self.plan.clone();
-        plan.spec.seed = copy_seed(self.base_seed, b as u64, episode);
+        let seed = copy_seed(self.base_seed, b as u64, episode);
+        plan.spec.seed = seed;
         let notes = Notes::default();
-        Ok(Copy {
+        Ok(Episode {
+            seed,
+            final_obs: None,
             run: build(&plan, self.record, &notes)?,
             episode,
             notes,
@@ -352,6 +394,12 @@ impl EnvBatch {
         for (b, f) in fresh.iter_mut().enumerate() {
             let c = &self.copies[b];
             let ended = c.run.k() == c.run.last() || c.all_crashed;
+            if c.taken && !self.autoreset {
+                return Err(CoreError::Env {
+                    field: "step".into(),
+                    reason: format!("copy {b}'s run was taken (result()): reset() first"),
+                });
+            }
             if c.over || (self.autoreset && ended) {
                 if !self.autoreset {
                     return Err(CoreError::Env {
@@ -413,9 +461,9 @@ impl EnvBatch {
                 (b, c, rows, step, trunc, reset)
             })
             .collect::<Vec<_>>();
-        let body = |(b, c, rows, step, trunc, reset): (
+        let body = |(b, c, mut rows, step, trunc, reset): (
             usize,
-            &mut Copy,
+            &mut Episode,
             ObsRows<'_>,
             &mut u64,
             &mut bool,
@@ -442,11 +490,19 @@ impl EnvBatch {
                 c.run.act(&sh, &rows)?;
             }
             if c.run.k() > c.run.last() {
+                // The last step was played: nothing lies past it to observe.
                 c.over = true;
+                if let Some(f) = &c.final_obs {
+                    f.show(rows);
+                }
             } else {
-                c.all_crashed = !c.run.observe(&sh, rows)?;
+                c.all_crashed = !c.run.observe(&sh, &mut rows)?;
+                if c.run.k() == c.run.last() && !self.autoreset {
+                    // Kept for the step that plays it (see `final_obs`); `rows` is written.
+                    c.final_obs = Some(FinalObs::of(&rows));
+                }
             }
-            *step = c.run.k();
+            *step = c.run.k().min(c.run.last());
             *trunc = c.run.k() >= c.run.last();
             Ok(())
         };

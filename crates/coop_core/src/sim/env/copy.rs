@@ -32,7 +32,7 @@ pub(super) struct ActRows<'a> {
 pub(super) trait Driven: Send {
     /// Opens the current step and writes what each robot observes; returns whether any robot
     /// is alive.
-    fn observe(&mut self, shape: &EnvShape, obs: ObsRows<'_>) -> Result<bool, CoreError>;
+    fn observe(&mut self, shape: &EnvShape, obs: &mut ObsRows<'_>) -> Result<bool, CoreError>;
     /// Applies the actions and plays the rest of the step (record, integrate).
     fn act(&mut self, shape: &EnvShape, act: &ActRows<'_>) -> Result<(), CoreError>;
     /// The load and each robot's point and last command (id order).
@@ -111,7 +111,7 @@ impl Finished {
 }
 
 impl Driven for Finished {
-    fn observe(&mut self, _: &EnvShape, _: ObsRows<'_>) -> Result<bool, CoreError> {
+    fn observe(&mut self, _: &EnvShape, _: &mut ObsRows<'_>) -> Result<bool, CoreError> {
         Err(Self::taken())
     }
     fn act(&mut self, _: &EnvShape, _: &ActRows<'_>) -> Result<(), CoreError> {
@@ -134,12 +134,12 @@ impl Driven for Finished {
         self.last
     }
     fn finish(self: Box<Self>) -> RunOutput {
-        unreachable!("a finished copy is never finished again (EnvBatch::finish checks `over`)")
+        unreachable!("a finished copy is never finished again (EnvBatch::finish checks `taken`)")
     }
 }
 
 impl<W: World + Send> Driven for Engine<Puppet, W> {
-    fn observe(&mut self, shape: &EnvShape, obs: ObsRows<'_>) -> Result<bool, CoreError> {
+    fn observe(&mut self, shape: &EnvShape, obs: &mut ObsRows<'_>) -> Result<bool, CoreError> {
         self.begin_step();
         self.sense_all();
         for e in &mut self.edges {

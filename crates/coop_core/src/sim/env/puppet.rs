@@ -8,7 +8,10 @@ use crate::net::{Inbox, Outbox};
 use serde::de::{SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// The most numbers one message of an outside agent carries.
+/// The most numbers one message of an outside agent carries: 128 bytes inline, kept twice per
+/// edge (what came in, what goes out) and once per message in flight — enough for a state
+/// estimate and its covariance terms in the plane, small enough that a 1 000-robot team's
+/// edges stay in a few MB.
 pub const MAX_MESSAGE_WIDTH: usize = 16;
 
 /// A message of an outside agent: up to [`MAX_MESSAGE_WIDTH`] numbers, stored inline (no
