@@ -249,7 +249,7 @@ impl EnvCore {
         let mut batch = self.lock(py)?;
         let b = &mut *batch;
         if let Some(r) = &self.reused {
-            return r.fill(py, self.dt_s, false, |o, i| b.reset(seed, o, i));
+            return r.fill(py, self.dt_s, false, &[], |o, i| b.reset(seed, o, i));
         }
         let mut out = Out::new(self.copies, &self.shape);
         let out = run_core(py, usize::MAX, || {
@@ -324,7 +324,10 @@ impl EnvCore {
                 command: c,
                 messages,
             };
-            return r.fill(py, self.dt_s, true, |o, i| bt.step(actions, o, i));
+            let mut inputs = vec![crate::env_reuse::span(c)];
+            inputs.extend(m.map(crate::env_reuse::span));
+            inputs.extend(sd.map(crate::env_reuse::span));
+            return r.fill(py, self.dt_s, true, &inputs, |o, i| bt.step(actions, o, i));
         }
         let mut out = Out::new(b, &s);
         let out = run_core(py, b * n, || {

@@ -2,15 +2,16 @@
 //! them in the same tuple, so a small batch allocates no array and no Python object per step.
 //! The arrays are overwritten by the next `step` or `reset`; `coop.Env` documents it.
 //!
-//! The core writes into Rust-owned buffers ([`Out`]); they are copied into the arrays through
-//! numpy's borrow checking (`try_readwrite`), so an output array passed back as an input of the
-//! same call is refused by name instead of being read while it is written, and nothing is read
-//! from the arrays (whatever Python wrote into them). The whole call holds the GIL.
+//! The core writes into Rust-owned buffers ([`Out`]); they are copied into the arrays by raw
+//! pointer after checking that no input of the call lies in them (an output array passed back
+//! as an input is refused by name instead of being read while it is written) — no reference to
+//! their memory is made, so nothing Python wrote into them is read. The whole call holds the
+//! GIL.
 
 use crate::env::Out;
 use coop_core::error::CoreError;
 use coop_core::sim::env::{EnvShape, Observations, StepInfo};
-use numpy::{PyArrayDyn, PyArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -39,28 +40,39 @@ fn zeros<'py, T: numpy::Element>(py: Python<'py>, shape: &[usize]) -> Bound<'py,
     PyArrayDyn::<T>::zeros(py, numpy::ndarray::IxDyn(shape), false)
 }
 
-/// Copies `from` into the array `name`, refusing an array that is borrowed (an input of this
-/// call) or has been made non-contiguous.
+/// The address range of a slice (to tell whether an input lies in an output array).
+pub fn span<T>(v: &[T]) -> (usize, usize) {
+    let lo = v.as_ptr() as usize;
+    (lo, lo + std::mem::size_of_val(v))
+}
+
+/// Copies `from` into the array `name`, refusing an array whose memory overlaps one of this
+/// call's inputs (`inputs`, address ranges) or that was made non-contiguous or resized.
 fn put<T: numpy::Element + Copy>(
     py: Python<'_>,
     name: &str,
     to: &Py<PyArrayDyn<T>>,
     from: &[T],
+    inputs: &[(usize, usize)],
 ) -> PyResult<()> {
-    let mut rw = to.bind(py).try_readwrite().map_err(|e| {
-        PyValueError::new_err(format!(
-            "{name}: this output array of the environment (copy=False) is also an input of this call ({e}): pass a copy"
-        ))
-    })?;
-    let out = rw.as_slice_mut().map_err(|_| {
-        PyValueError::new_err(format!("{name}: the output array was made non-contiguous"))
-    })?;
-    if out.len() != from.len() {
+    let a = to.bind(py);
+    if !a.is_c_contiguous() || a.len() != from.len() {
         return Err(PyValueError::new_err(format!(
-            "{name}: the output array was resized"
+            "{name}: the output array was reshaped or made non-contiguous"
         )));
     }
-    out.copy_from_slice(from);
+    let ptr = a.data();
+    let (lo, hi) = (ptr as usize, ptr as usize + std::mem::size_of_val(from));
+    if inputs.iter().any(|&(ilo, ihi)| ilo < hi && lo < ihi) {
+        return Err(PyValueError::new_err(format!(
+            "{name}: this output array of the environment (copy=False) is also an input of this call: pass a copy"
+        )));
+    }
+    // SAFETY: the array is C-contiguous with `from.len()` elements of T (checked), its memory
+    // overlaps none of this call's inputs (checked), and the GIL is held, so no Python code
+    // reads or resizes it meanwhile. No reference to its memory is made: what Python wrote
+    // into it (even an invalid bool) is never read.
+    unsafe { std::ptr::copy_nonoverlapping(from.as_ptr(), ptr, from.len()) };
     Ok(())
 }
 
@@ -122,6 +134,7 @@ impl Reused {
         py: Python<'py>,
         dt_s: f64,
         with_step: bool,
+        inputs: &[(usize, usize)],
         f: impl FnOnce(Observations<'_>, StepInfo<'_>) -> Result<(), CoreError>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         // Only the caller's batch lock reaches here, so the scratch is never contended.
@@ -135,17 +148,17 @@ impl Reused {
         })
         .map_err(|e| e.into_pyerr(py))?;
         let (terminated, t_s, step) = out.derived(dt_s);
-        put(py, "sensors", &self.sensors, &out.sensors)?;
-        put(py, "inbox", &self.inbox, &out.inbox)?;
-        put(py, "inbox_mask", &self.mask, &out.mask)?;
-        put(py, "alive", &self.alive, &out.alive)?;
-        put(py, "truncated", &self.truncated, &out.trunc)?;
-        put(py, "reset", &self.reset, &out.reset)?;
-        put(py, "terminated", &self.terminated, &terminated)?;
-        put(py, "t_s", &self.t_s, &t_s)?;
-        put(py, "step", &self.step, &step)?;
+        put(py, "sensors", &self.sensors, &out.sensors, inputs)?;
+        put(py, "inbox", &self.inbox, &out.inbox, inputs)?;
+        put(py, "inbox_mask", &self.mask, &out.mask, inputs)?;
+        put(py, "alive", &self.alive, &out.alive, inputs)?;
+        put(py, "truncated", &self.truncated, &out.trunc, inputs)?;
+        put(py, "reset", &self.reset, &out.reset, inputs)?;
+        put(py, "terminated", &self.terminated, &terminated, inputs)?;
+        put(py, "t_s", &self.t_s, &t_s, inputs)?;
+        put(py, "step", &self.step, &step, inputs)?;
         let zero = vec![0.0; terminated.len()];
-        put(py, "rewards", &self.rewards, &zero)?;
+        put(py, "rewards", &self.rewards, &zero, inputs)?;
         Ok(if with_step {
             self.step_tuple.bind(py).clone()
         } else {
