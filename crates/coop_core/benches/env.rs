@@ -17,7 +17,7 @@ use coop_core::algorithms::python::PythonSpec;
 use coop_core::plant::PayloadPlant;
 use coop_core::plant::Shape;
 use coop_core::scenario::{AlgorithmSpec, PayloadSpec, Plan, RecordSpec, RobotSpec, ScenarioSpec};
-use coop_core::sim::env::{Actions, EnvBatch, Messages, Observations, StepInfo};
+use coop_core::sim::env::{Actions, Buffers, EnvBatch, Messages};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector2;
 
@@ -63,16 +63,7 @@ pub fn transport(n: usize) -> ScenarioSpec {
 struct Bench {
     env: EnvBatch,
     command: Vec<f64>,
-    bufs: Bufs,
-}
-
-struct Bufs {
-    sensors: Vec<f64>,
-    mask: Vec<bool>,
-    alive: Vec<bool>,
-    step: Vec<u64>,
-    trunc: Vec<bool>,
-    reset: Vec<bool>,
+    bufs: Buffers,
 }
 
 impl Bench {
@@ -84,14 +75,7 @@ impl Bench {
             command: (0..copies * n * 2)
                 .map(|i| if i % 2 == 0 { 0.05 } else { 0.0 })
                 .collect(),
-            bufs: Bufs {
-                sensors: vec![0.0; copies * n * s.sensor_width],
-                mask: vec![false; copies * n * s.slots],
-                alive: vec![false; copies * n],
-                step: vec![0; copies],
-                trunc: vec![false; copies],
-                reset: vec![false; copies],
-            },
+            bufs: Buffers::new(copies, &s),
             env,
         };
         let (o, i) = b.bufs.views();
@@ -141,24 +125,6 @@ impl Bench {
             .state(b, &mut pose, &mut twist, &mut pts, &mut cmd)
             .expect("state");
         pose[0]
-    }
-}
-
-impl Bufs {
-    fn views(&mut self) -> (Observations<'_>, StepInfo<'_>) {
-        (
-            Observations {
-                sensors: &mut self.sensors,
-                inbox: &mut [],
-                inbox_mask: &mut self.mask,
-                alive: &mut self.alive,
-            },
-            StepInfo {
-                step: &mut self.step,
-                truncated: &mut self.trunc,
-                reset: &mut self.reset,
-            },
-        )
     }
 }
 

@@ -8,47 +8,25 @@ use coop_core::algorithms::python::PythonSpec;
 use coop_core::net::{ChannelModel, Crash, LinkFailure};
 use coop_core::record::Col;
 use coop_core::scenario::{AlgorithmSpec, GraphSpec, NoiseSpec, Plan, ScenarioSpec};
-use coop_core::sim::env::{Actions, EnvBatch, Messages, Observations, StepInfo};
+use coop_core::sim::env::{Actions, Buffers, EnvBatch, Messages, Observations, StepInfo};
 use coop_core::sim::{Silent, run};
 
-/// Owned buffers for a batch.
-struct Bufs {
-    sensors: Vec<f64>,
-    inbox: Vec<f64>,
-    mask: Vec<bool>,
-    alive: Vec<bool>,
-    step: Vec<u64>,
-    trunc: Vec<bool>,
-    reset: Vec<bool>,
-}
+/// The batch's own buffers, split for a call.
+struct Bufs(Buffers);
 
 impl Bufs {
     fn new(env: &EnvBatch) -> Self {
-        let (b, s) = (env.num_copies(), env.shape());
-        Self {
-            sensors: vec![0.0; b * s.n * s.sensor_width],
-            inbox: vec![0.0; b * s.n * s.slots * s.message_width],
-            mask: vec![false; b * s.n * s.slots],
-            alive: vec![false; b * s.n],
-            step: vec![0; b],
-            trunc: vec![false; b],
-            reset: vec![false; b],
-        }
+        Self(Buffers::new(env.num_copies(), &env.shape()))
     }
     fn split(&mut self) -> (Observations<'_>, StepInfo<'_>) {
-        (
-            Observations {
-                sensors: &mut self.sensors,
-                inbox: &mut self.inbox,
-                inbox_mask: &mut self.mask,
-                alive: &mut self.alive,
-            },
-            StepInfo {
-                step: &mut self.step,
-                truncated: &mut self.trunc,
-                reset: &mut self.reset,
-            },
-        )
+        self.0.views()
+    }
+}
+
+impl std::ops::Deref for Bufs {
+    type Target = Buffers;
+    fn deref(&self) -> &Buffers {
+        &self.0
     }
 }
 
@@ -174,7 +152,7 @@ fn a_consensus_policy_reproduces_the_built_in_run_through_a_lossy_channel() {
             }
             let xr = x[r];
             let received = (0..sh.slots)
-                .filter(|&s| b.mask[r * sh.slots + s])
+                .filter(|&s| b.inbox_mask[r * sh.slots + s])
                 .map(|s| {
                     let m = &b.inbox[(r * sh.slots + s) * 2..(r * sh.slots + s) * 2 + 2];
                     coop_core::blocks::consensus::metropolis_weight(deg[r] as u32, m[1] as u32)
@@ -242,7 +220,7 @@ fn batches_are_deterministic_and_reset_per_copy() {
         let mut out = vec![(
             b.sensors.clone(),
             b.step.clone(),
-            b.trunc.clone(),
+            b.truncated.clone(),
             b.reset.clone(),
         )];
         for _ in 0..steps + 2 {
@@ -255,7 +233,7 @@ fn batches_are_deterministic_and_reset_per_copy() {
             out.push((
                 b.sensors.clone(),
                 b.step.clone(),
-                b.trunc.clone(),
+                b.truncated.clone(),
                 b.reset.clone(),
             ));
         }

@@ -6,7 +6,7 @@ use crate::errors::{Failure, guard};
 use crate::results;
 use coop_core::error::CoreError;
 use coop_core::scenario::Plan;
-use coop_core::sim::env::{Actions, EnvBatch, EnvShape, Messages, Observations, StepInfo};
+use coop_core::sim::env::{Actions, Buffers, EnvBatch, EnvShape, Messages, Observations, StepInfo};
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -28,53 +28,26 @@ pub struct EnvCore {
     steps: u64,
 }
 
-/// One call's outputs, owned until they are moved into numpy arrays.
-pub(crate) struct Out {
-    // Fields read by `env_reuse` when it copies them out.
-    pub(crate) sensors: Vec<f64>,
-    pub(crate) inbox: Vec<f64>,
-    pub(crate) mask: Vec<bool>,
-    pub(crate) alive: Vec<bool>,
-    pub(crate) step: Vec<u64>,
-    pub(crate) trunc: Vec<bool>,
-    pub(crate) reset: Vec<bool>,
-}
+/// One call's outputs, owned until they are moved into numpy arrays (or copied into the reused
+/// ones).
+pub(crate) struct Out(pub(crate) Buffers);
 
 impl Out {
     pub(crate) fn new(b: usize, s: &EnvShape) -> Self {
-        Self {
-            sensors: vec![0.0; b * s.n * s.sensor_width],
-            inbox: vec![0.0; b * s.n * s.slots * s.message_width],
-            mask: vec![false; b * s.n * s.slots],
-            alive: vec![false; b * s.n],
-            step: vec![0; b],
-            trunc: vec![false; b],
-            reset: vec![false; b],
-        }
+        Self(Buffers::new(b, s))
     }
 
     pub(crate) fn views(&mut self) -> (Observations<'_>, StepInfo<'_>) {
-        (
-            Observations {
-                sensors: &mut self.sensors,
-                inbox: &mut self.inbox,
-                inbox_mask: &mut self.mask,
-                alive: &mut self.alive,
-            },
-            StepInfo {
-                step: &mut self.step,
-                truncated: &mut self.trunc,
-                reset: &mut self.reset,
-            },
-        )
+        self.0.views()
     }
 
     /// What the outputs derive from the core's: terminated = ¬alive, t = k·dt, k as i64.
     pub(crate) fn derived(&self, dt_s: f64) -> (Vec<bool>, Vec<f64>, Vec<i64>) {
+        let o = &self.0;
         (
-            self.alive.iter().map(|a| !a).collect(),
-            self.step.iter().map(|&k| k as f64 * dt_s).collect(),
-            self.step.iter().map(|&k| k as i64).collect(),
+            o.alive.iter().map(|a| !a).collect(),
+            o.step.iter().map(|&k| k as f64 * dt_s).collect(),
+            o.step.iter().map(|&k| k as i64).collect(),
         )
     }
 
@@ -89,24 +62,20 @@ impl Out {
         with_step: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let n = s.n;
+        let (terminated, t_s, step) = self.derived(dt_s);
+        let o = self.0;
         let obs = PyDict::new(py);
-        obs.set_item(
-            "sensors",
-            shaped(py, self.sensors, &[b, n, s.sensor_width])?,
-        )?;
+        obs.set_item("sensors", shaped(py, o.sensors, &[b, n, s.sensor_width])?)?;
         obs.set_item(
             "inbox",
-            shaped(py, self.inbox, &[b, n, s.slots, s.message_width])?,
+            shaped(py, o.inbox, &[b, n, s.slots, s.message_width])?,
         )?;
-        obs.set_item("inbox_mask", shaped(py, self.mask, &[b, n, s.slots])?)?;
-        let terminated: Vec<bool> = self.alive.iter().map(|a| !a).collect();
-        obs.set_item("alive", shaped(py, self.alive, &[b, n])?)?;
+        obs.set_item("inbox_mask", shaped(py, o.inbox_mask, &[b, n, s.slots])?)?;
+        obs.set_item("alive", shaped(py, o.alive, &[b, n])?)?;
         let infos = PyDict::new(py);
-        let t_s: Vec<f64> = self.step.iter().map(|&k| k as f64 * dt_s).collect();
-        let step: Vec<i64> = self.step.iter().map(|&k| k as i64).collect();
         infos.set_item("step", step.into_pyarray(py))?;
         infos.set_item("t_s", t_s.into_pyarray(py))?;
-        infos.set_item("reset", self.reset.into_pyarray(py))?;
+        infos.set_item("reset", o.reset.into_pyarray(py))?;
         if !with_step {
             return PyTuple::new(py, [obs.into_any(), infos.into_any()]);
         }
@@ -114,7 +83,7 @@ impl Out {
             obs.into_any(),
             shaped(py, vec![0.0f64; b * n], &[b, n])?,
             shaped(py, terminated, &[b, n])?,
-            self.trunc.into_pyarray(py).into_any(),
+            o.truncated.into_pyarray(py).into_any(),
             infos.into_any(),
         ];
         PyTuple::new(py, items)

@@ -148,12 +148,13 @@ impl Reused {
         })
         .map_err(|e| e.into_pyerr(py))?;
         let (terminated, t_s, step) = out.derived(dt_s);
-        put(py, "sensors", &self.sensors, &out.sensors, inputs)?;
-        put(py, "inbox", &self.inbox, &out.inbox, inputs)?;
-        put(py, "inbox_mask", &self.mask, &out.mask, inputs)?;
-        put(py, "alive", &self.alive, &out.alive, inputs)?;
-        put(py, "truncated", &self.truncated, &out.trunc, inputs)?;
-        put(py, "reset", &self.reset, &out.reset, inputs)?;
+        let o = &out.0;
+        put(py, "sensors", &self.sensors, &o.sensors, inputs)?;
+        put(py, "inbox", &self.inbox, &o.inbox, inputs)?;
+        put(py, "inbox_mask", &self.mask, &o.inbox_mask, inputs)?;
+        put(py, "alive", &self.alive, &o.alive, inputs)?;
+        put(py, "truncated", &self.truncated, &o.truncated, inputs)?;
+        put(py, "reset", &self.reset, &o.reset, inputs)?;
         put(py, "terminated", &self.terminated, &terminated, inputs)?;
         put(py, "t_s", &self.t_s, &t_s, inputs)?;
         put(py, "step", &self.step, &step, inputs)?;

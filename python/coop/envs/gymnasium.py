@@ -160,6 +160,14 @@ class _Layout:
         return spaces.Box(low=-np.inf, high=np.inf, shape=(6 + 2 * self.n,), dtype=np.float64)
 
 
+def _can_render(render_mode: str | None) -> bool:
+    """Whether frames were asked for; warns (as Gymnasium's envs do) when they were not."""
+    if render_mode is None:
+        gymnasium.logger.warn("render: no render_mode was given (render_mode='rgb_array' gives frames)")
+        return False
+    return True
+
+
 def _render_mode(render_mode: str | None) -> str | None:
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise ValueError(f"render_mode: must be None or one of {RENDER_MODES}, got {render_mode!r}")
@@ -249,8 +257,7 @@ class CoopVectorEnv(VectorEnv):
     def render(self) -> tuple[np.ndarray, ...] | None:
         """Every copy's frame, (H, W, 3) uint8 each (``render_mode="rgb_array"``); None without
         a render mode."""
-        if self.render_mode is None:
-            gymnasium.logger.warn("render: no render_mode was given (render_mode='rgb_array' gives frames)")
+        if not _can_render(self.render_mode):
             return None
         return tuple(self.coop_env.render(b) for b in range(self.num_envs))
 
@@ -315,8 +322,7 @@ class CoopEnv(gymnasium.Env[np.ndarray, np.ndarray]):
 
     def render(self) -> np.ndarray | None:
         """The frame (H, W, 3) uint8 (``render_mode="rgb_array"``); None without a render mode."""
-        if self.render_mode is None:
-            gymnasium.logger.warn("render: no render_mode was given (render_mode='rgb_array' gives frames)")
+        if not _can_render(self.render_mode):
             return None
         return self.coop_env.render()
 

@@ -60,7 +60,7 @@ from pettingzoo import ParallelEnv
 
 from ..env import Env
 from ..runner import ScenarioLike
-from .gymnasium import _Layout, _render_mode, _scenario
+from .gymnasium import _can_render, _Layout, _render_mode, _scenario
 
 __all__ = ["CoopParallelEnv"]
 
@@ -162,8 +162,7 @@ class CoopParallelEnv(ParallelEnv):
     def render(self) -> np.ndarray | None:
         """The frame, (H, W, 3) uint8 (``render_mode="rgb_array"``): the load's outline, the
         robots and their last forces; None without a render mode."""
-        if self.render_mode is None:
-            gymnasium.logger.warn("render: no render_mode was given (render_mode='rgb_array' gives frames)")
+        if not _can_render(self.render_mode):
             return None
         return self.coop_env.render()
 

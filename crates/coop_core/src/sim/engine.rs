@@ -95,6 +95,19 @@ fn split_units<'a, A: Agent>(
         .collect()
 }
 
+/// Runs `body` on every unit, in parallel when asked and there is more than one.
+fn each_unit<'a, A: Agent>(
+    parallel: bool,
+    items: Vec<UnitItem<'a, A>>,
+    body: impl Fn(UnitItem<'a, A>) + Sync + Send,
+) {
+    if parallel && items.len() > 1 {
+        items.into_par_iter().for_each(body);
+    } else {
+        items.into_iter().for_each(body);
+    }
+}
+
 impl<A: Agent> UnitItem<'_, A> {
     /// Robot `local`'s agent and its edge states.
     #[inline]
@@ -349,16 +362,11 @@ impl<A: Agent, W: World> Engine<A, W> {
             &mut self.io,
             &mut self.probes,
         );
-        let body = |mut u: UnitItem<'_, A>| {
+        each_unit(self.parallel, items, |mut u| {
             for local in 0..u.agents.len() {
                 u.sense(&step, local, alive[u.start + local]);
             }
-        };
-        if self.parallel && items.len() > 1 {
-            items.into_par_iter().for_each(body);
-        } else {
-            items.into_iter().for_each(body);
-        }
+        });
     }
 
     /// The rounds of step k and the act (sensing in the first pass when `sense`).
@@ -384,7 +392,7 @@ impl<A: Agent, W: World> Engine<A, W> {
                 &mut self.io,
                 &mut self.probes,
             );
-            let body = |mut u: UnitItem<'_, A>| {
+            each_unit(parallel, items, |mut u| {
                 for local in 0..u.agents.len() {
                     let a = alive[u.start + local];
                     if sense {
@@ -392,12 +400,7 @@ impl<A: Agent, W: World> Engine<A, W> {
                     }
                     u.act(&step, local, a);
                 }
-            };
-            if parallel && items.len() > 1 {
-                items.into_par_iter().for_each(body);
-            } else {
-                items.into_iter().for_each(body);
-            }
+            });
         }
         for r in 0..rounds {
             let g = k * u64::from(rounds) + u64::from(r);

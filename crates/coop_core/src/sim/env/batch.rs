@@ -43,6 +43,52 @@ pub struct Observations<'a> {
     pub alive: &'a mut [bool],
 }
 
+/// Owned observation and step-info arrays for a whole batch, shaped for it: what a caller
+/// steps into ([`Buffers::views`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Buffers {
+    pub sensors: Vec<f64>,
+    pub inbox: Vec<f64>,
+    pub inbox_mask: Vec<bool>,
+    pub alive: Vec<bool>,
+    pub step: Vec<u64>,
+    pub truncated: Vec<bool>,
+    pub reset: Vec<bool>,
+}
+
+impl Buffers {
+    /// Zeroed arrays for `copies` copies of `shape`.
+    #[must_use]
+    pub fn new(copies: usize, s: &EnvShape) -> Self {
+        Self {
+            sensors: vec![0.0; copies * s.n * s.sensor_width],
+            inbox: vec![0.0; copies * s.n * s.slots * s.message_width],
+            inbox_mask: vec![false; copies * s.n * s.slots],
+            alive: vec![false; copies * s.n],
+            step: vec![0; copies],
+            truncated: vec![false; copies],
+            reset: vec![false; copies],
+        }
+    }
+
+    /// Views to hand to [`EnvBatch::reset`] and [`EnvBatch::step`].
+    pub fn views(&mut self) -> (Observations<'_>, StepInfo<'_>) {
+        (
+            Observations {
+                sensors: &mut self.sensors,
+                inbox: &mut self.inbox,
+                inbox_mask: &mut self.inbox_mask,
+                alive: &mut self.alive,
+            },
+            StepInfo {
+                step: &mut self.step,
+                truncated: &mut self.truncated,
+                reset: &mut self.reset,
+            },
+        )
+    }
+}
+
 /// Per copy: the step observed (k, t = k·dt), whether it is the run's last (t = duration: the
 /// episode is truncated), and whether this call reset the copy (its actions were not used).
 pub struct StepInfo<'a> {

@@ -28,7 +28,7 @@ mod batch;
 mod copy;
 mod puppet;
 
-pub use batch::{Actions, EnvBatch, Messages, Observations, StepInfo};
+pub use batch::{Actions, Buffers, EnvBatch, Messages, Observations, StepInfo};
 pub use puppet::{Floats, MAX_MESSAGE_WIDTH, Puppet, PuppetEdge};
 
 use crate::ids::mix64;
