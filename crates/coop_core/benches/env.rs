@@ -6,8 +6,11 @@
 //!   shape), each robot pushing a constant 0.05 N along +x, no messages. One iteration is one
 //!   `EnvBatch::step` of every copy (act, integrate, observe) into preallocated buffers.
 //!   Throughput is robot-steps (4·B per iteration).
-//! * `env/physics_floor_4` — ids B ∈ {64, 1024}: the same B loads stepped by their plants alone
-//!   (rapier and the force application, nothing of the loop): the floor under `env/batch_4`.
+//! * `env/physics_floor_4/{lone,rapier}` — ids B ∈ {64, 1024}: the same B loads stepped by their
+//!   plants alone (the force application and the integration, nothing of the loop): the floor
+//!   under `env/batch_4`. `lone` is the plant the env uses (rapier's step replayed for a load
+//!   with nothing to touch, `plant::lone_body`), `rapier` the same numbers through rapier's whole
+//!   pipeline, one world per copy.
 //! * `env/single_20` — one 20-robot copy, serially: the per-step overhead a lone policy sees.
 //!
 //! Each case checks its workload works: the load moves (its x grows), every robot is observed
@@ -147,44 +150,60 @@ fn bench_env(c: &mut Criterion) {
         }
     }
     g.finish();
-    // The physics alone: the same 1024 loads stepped by their plants with the same forces, no
-    // agents, router or observations — the floor under `env/batch_4/*/1024`.
+    // The physics alone: the same loads stepped by their plants with the same forces, no
+    // agents, router or observations — the floor under `env/batch_4/*/1024`. `lone` is the
+    // plant the env uses (rapier's step replayed for a load with nothing to touch), `rapier`
+    // the same numbers through rapier's whole pipeline, one world per copy.
     let mut g = c.benchmark_group("env/physics_floor_4");
     let plan = Plan::build(transport(4)).expect("valid");
-    for copies in [64usize, 1024] {
-        let mut plants: Vec<PayloadPlant> = (0..copies)
-            .map(|_| PayloadPlant::new(&plan.plant))
-            .collect();
-        let forces = vec![Vector2::new(0.05, 0.0); 4];
-        g.throughput(Throughput::Elements(4 * copies as u64));
-        g.bench_with_input(BenchmarkId::new("threads_1", copies), &copies, |bch, _| {
-            bch.iter(|| {
-                for p in &mut plants {
-                    p.apply_and_step(&forces);
-                }
-            });
-        });
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .expect("pool");
-        g.bench_with_input(BenchmarkId::new("threads_2", copies), &copies, |bch, _| {
-            bch.iter(|| {
-                pool.install(|| {
-                    use rayon::prelude::*;
-                    plants
-                        .par_iter_mut()
-                        .for_each(|p| p.apply_and_step(&forces));
-                });
-            });
-        });
-        for p in &mut plants {
-            p.apply_and_step(&forces);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("pool");
+    type Make = fn(&coop_core::plant::PlantConfig) -> PayloadPlant;
+    let plants_of: [(&str, Make); 2] = [
+        ("lone", PayloadPlant::new),
+        ("rapier", PayloadPlant::with_rapier_pipeline),
+    ];
+    for (label, make) in plants_of {
+        for copies in [64usize, 1024] {
+            let mut plants: Vec<PayloadPlant> = (0..copies).map(|_| make(&plan.plant)).collect();
+            assert_eq!(plants[0].is_lone_body(), label == "lone");
+            let forces = vec![Vector2::new(0.05, 0.0); 4];
+            g.throughput(Throughput::Elements(4 * copies as u64));
+            g.bench_with_input(
+                BenchmarkId::new(format!("{label}/threads_1"), copies),
+                &copies,
+                |bch, _| {
+                    bch.iter(|| {
+                        for p in &mut plants {
+                            p.apply_and_step(&forces);
+                        }
+                    });
+                },
+            );
+            g.bench_with_input(
+                BenchmarkId::new(format!("{label}/threads_2"), copies),
+                &copies,
+                |bch, _| {
+                    bch.iter(|| {
+                        pool.install(|| {
+                            use rayon::prelude::*;
+                            plants
+                                .par_iter_mut()
+                                .for_each(|p| p.apply_and_step(&forces));
+                        });
+                    });
+                },
+            );
+            for p in &mut plants {
+                p.apply_and_step(&forces);
+            }
+            assert!(
+                plants.iter().all(|p| p.snapshot().v_com_in_world.x > 0.0),
+                "the loads move"
+            );
         }
-        assert!(
-            plants.iter().all(|p| p.snapshot().v_com_in_world.x > 0.0),
-            "the loads move"
-        );
     }
     g.finish();
     let mut g = c.benchmark_group("env/single_20");

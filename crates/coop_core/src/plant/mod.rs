@@ -4,6 +4,7 @@
 mod colliders;
 pub mod convert;
 mod friction;
+mod lone_body;
 pub mod manipulator;
 mod payload;
 mod shape;

@@ -3,6 +3,7 @@
 use super::colliders::{obstacle_shape, payload_shape};
 use super::convert::{perp, to_na, to_rapier};
 use super::friction::{Friction, StepState};
+use super::lone_body::LoneBody;
 use super::shape::{Obstacle, Shape};
 use nalgebra::{Rotation2, Vector2};
 use rapier2d_f64::prelude::*;
@@ -99,9 +100,21 @@ pub(crate) fn at_speed_cap(speed_m_s: f64) -> bool {
     speed_m_s >= MAX_SPEED_M_S * (1.0 - 1e-9)
 }
 
+/// How the payload is stepped. Both give the same numbers to the bit (see [`LoneBody`]).
+/// The lone body is the common, hot case: kept inline (≈ 200 bytes), the world boxed.
+#[allow(clippy::large_enum_variant)]
+enum Dynamics {
+    /// Nothing to touch: rapier's step replayed for the one body (no world kept).
+    Lone(LoneBody),
+    /// Obstacles (contacts): rapier's whole pipeline.
+    World {
+        world: Box<PhysicsWorld>,
+        body: RigidBodyHandle,
+    },
+}
+
 pub struct PayloadPlant {
-    world: PhysicsWorld,
-    body: RigidBodyHandle,
+    dynamics: Dynamics,
     mounts: Vec<RobotMount>,
     friction: Friction,
     physics: bool,
@@ -114,8 +127,29 @@ pub struct PayloadPlant {
 }
 
 impl PayloadPlant {
+    /// The plant for `cfg`: a load with no obstacles is stepped without a rapier world
+    /// ([`LoneBody`], the same numbers ≈ 20× faster and ≈ 300× smaller), one with obstacles by
+    /// rapier's pipeline.
     #[must_use]
     pub fn new(cfg: &PlantConfig) -> Self {
+        Self::build(cfg, true)
+    }
+
+    /// The plant for `cfg` stepped by rapier's whole pipeline even where nothing can touch the
+    /// load: the reference [`PayloadPlant::new`]'s replay is tested against, and the bench's
+    /// comparison.
+    #[must_use]
+    pub fn with_rapier_pipeline(cfg: &PlantConfig) -> Self {
+        Self::build(cfg, false)
+    }
+
+    /// Whether the load is stepped without a rapier world (see [`PayloadPlant::new`]).
+    #[must_use]
+    pub fn is_lone_body(&self) -> bool {
+        matches!(self.dynamics, Dynamics::Lone(_))
+    }
+
+    fn build(cfg: &PlantConfig, replay_lone: bool) -> Self {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         let substeps = cfg.substeps.max(1);
@@ -157,9 +191,15 @@ impl PayloadPlant {
                 ColliderBuilder::new(shape),
             );
         }
+        let dynamics = match replay_lone.then(|| LoneBody::from_world(&world, body)) {
+            Some(Some(lone)) => Dynamics::Lone(lone),
+            _ => Dynamics::World {
+                world: Box::new(world),
+                body,
+            },
+        };
         let mut plant = Self {
-            world,
-            body,
+            dynamics,
             mounts: cfg.robots.clone(),
             friction: cfg.friction,
             physics: cfg.physics,
@@ -202,27 +242,40 @@ impl PayloadPlant {
         if let Some((s0, k)) = &self.kinematic {
             return s0.moved(*k as f64 * self.dt_s);
         }
-        let b = &self.world.bodies[self.body];
-        let pose = b.position();
+        let (pose, com, linvel, angvel) = match &self.dynamics {
+            Dynamics::Lone(b) => (b.position(), b.center_of_mass(), b.linvel(), b.angvel()),
+            Dynamics::World { world, body } => {
+                let b = &world.bodies[*body];
+                (b.position(), b.center_of_mass(), b.linvel(), b.angvel())
+            }
+        };
         BodySnapshot {
             origin_in_world: to_na(pose.translation),
             angle_rad: pose.rotation.angle(),
-            com_in_world: to_na(b.center_of_mass()),
-            v_com_in_world: to_na(b.linvel()),
-            omega_rad_s: b.angvel(),
+            com_in_world: to_na(com),
+            v_com_in_world: to_na(linvel),
+            omega_rad_s: angvel,
+        }
+    }
+
+    /// The body's mass properties about its own centre of mass (payload and robots).
+    fn local_mprops(&self) -> &MassProperties {
+        match &self.dynamics {
+            Dynamics::Lone(b) => b.local_mprops(),
+            Dynamics::World { world, body } => &world.bodies[*body].mass_properties().local_mprops,
         }
     }
 
     /// Total mass (payload + robots) as rapier sees it.
     #[must_use]
     pub fn total_mass_kg(&self) -> f64 {
-        self.world.bodies[self.body].mass()
+        self.local_mprops().mass()
     }
 
     /// Total inertia about the system's centre of mass as rapier sees it.
     #[must_use]
     pub fn total_inertia_kg_m2(&self) -> f64 {
-        let mp = self.world.bodies[self.body].mass_properties().local_mprops;
+        let mp = self.local_mprops();
         if mp.inv_principal_inertia > 0.0 {
             1.0 / mp.inv_principal_inertia
         } else {
@@ -246,12 +299,10 @@ impl PayloadPlant {
     fn substep(&mut self, forces_in_world: &[Vector2<f64>]) {
         let snap = self.snapshot();
         let (mass_kg, inertia_kg_m2) = (self.total_mass_kg(), self.total_inertia_kg_m2());
-        let dt_s = self.world.integration_parameters.dt;
-        let b = &mut self.world.bodies[self.body];
-        // rapier keeps user forces and torques across steps; clear both (reset_forces alone
-        // leaves the torque accumulating).
-        b.reset_forces(true);
-        b.reset_torques(true);
+        let dt_s = match &self.dynamics {
+            Dynamics::Lone(b) => b.dt_s(),
+            Dynamics::World { world, .. } => world.integration_parameters.dt,
+        };
         let mut f_sum = Vector2::zeros();
         let mut tau_sum = 0.0;
         // The lever arms at the sub-step's midpoint. A force held in the world frame at a point
@@ -274,8 +325,11 @@ impl PayloadPlant {
             f_sum += f;
             tau_sum += tau;
         }
-        b.add_force(user_force, true);
-        b.add_torque(user_torque, true);
+        // Wrenches added in this order (the sum's rounding is rapier's accumulation order).
+        let mut wrenches = [
+            (user_force, user_torque),
+            (rapier2d_f64::math::Vector::ZERO, 0.0),
+        ];
         if !self.friction.is_zero() {
             let (f, tau) = self.friction.wrench(&StepState {
                 v_com_in_world: snap.v_com_in_world,
@@ -286,12 +340,34 @@ impl PayloadPlant {
                 inertia_kg_m2,
                 dt_s,
             });
-            b.add_force(to_rapier(&f), true);
-            b.add_torque(tau, true);
+            wrenches[1] = (to_rapier(&f), tau);
         }
-        self.world.step();
+        // rapier keeps user forces and torques across steps: both are cleared first
+        // (reset_forces alone leaves the torque accumulating). A zero wrench adds nothing.
+        let speed = match &mut self.dynamics {
+            Dynamics::Lone(b) => {
+                b.reset_forces();
+                for (f, tau) in wrenches {
+                    b.add_force(f);
+                    b.add_torque(tau);
+                }
+                b.step();
+                b.linvel().length()
+            }
+            Dynamics::World { world, body } => {
+                let b = &mut world.bodies[*body];
+                b.reset_forces(true);
+                b.reset_torques(true);
+                for (f, tau) in wrenches {
+                    b.add_force(f, true);
+                    b.add_torque(tau, true);
+                }
+                world.step();
+                world.bodies[*body].linvel().length()
+            }
+        };
         if !self.capped {
-            self.capped = at_speed_cap(self.world.bodies[self.body].linvel().length());
+            self.capped = at_speed_cap(speed);
         }
     }
 }

@@ -128,15 +128,23 @@ pub fn available_bytes() -> Option<u64> {
     limits.into_iter().min()
 }
 
-/// What a copy of a step API's batch holds besides its plan's estimate: its physics world
-/// (rapier's sets, phases and solver buffers; ≈ 56 KB measured for a 4-robot payload, rounded
-/// up).
-const COPY_WORLD_BYTES: u64 = 64 << 10;
+/// What a copy of a step API's batch holds besides its plan's estimate: its plant. A rapier
+/// world (sets, phases and solver buffers; ≈ 56 KB measured for a 4-robot payload with its loop,
+/// rounded up) where the load has obstacles or the robots are arms; otherwise the lone body
+/// replay (`plant::lone_body`, ≈ 200 bytes; 8.5–13 KiB a copy measured in all for a 4-robot
+/// batch, rounded up).
+fn copy_plant_bytes(plan: &Plan) -> u64 {
+    if plan.arms.is_some() || !plan.plant.obstacles.is_empty() {
+        64 << 10
+    } else {
+        16 << 10
+    }
+}
 
 /// Refuses a batch of `copies` copies of `plan` ([`crate::sim::env::EnvBatch`]) that would not
 /// fit in what the machine has available, naming `num_envs`.
 pub fn check_batch(plan: &Plan, copies: u64) -> Result<(), ScenarioError> {
-    let per_copy = estimate(plan).total() + COPY_WORLD_BYTES;
+    let per_copy = estimate(plan).total() + copy_plant_bytes(plan);
     let all = per_copy.saturating_mul(copies);
     let need = all.saturating_add(all / 10).saturating_add(64 << 20);
     if need <= SMALL_RUN {
