@@ -261,6 +261,7 @@ mod tests {
         twist: [f64; 3],
         friction: Option<(f64, f64)>,
         substeps: u32,
+        dt_s: f64,
     ) -> PlantConfig {
         let (a, b) = size;
         PlantConfig {
@@ -284,7 +285,7 @@ mod tests {
                 coulomb_n_m: 0.1 * mu,
             }),
             obstacles: vec![],
-            dt_s: 0.01,
+            dt_s,
             physics: true,
             substeps,
         }
@@ -328,10 +329,11 @@ mod tests {
             twist in (-2.0f64..2.0, -2.0f64..2.0, -20.0f64..20.0),
             friction in prop::option::of((0.0f64..1.0, 0.0f64..3.0)),
             substeps in 1u32..4,
+            dt_s in prop_oneof![Just(0.01), 0.0005f64..0.05],
             steps in prop::collection::vec(prop::collection::vec((0u8..16, -20.0f64..20.0, -20.0f64..20.0), 6), 1..80),
         ) {
             let cfg = config(kind, size, mass_kg, com, &robots, [pose.0, pose.1, pose.2],
-                [twist.0, twist.1, twist.2], friction, substeps);
+                [twist.0, twist.1, twist.2], friction, substeps, dt_s);
             let forces: Vec<Vec<Vector2<f64>>> = steps
                 .iter()
                 .map(|row| row.iter().take(robots.len()).map(|&(c, x, y)| force(c, x, y)).collect())
@@ -354,6 +356,7 @@ mod tests {
             [0.2, -0.1, 0.5],
             None,
             2,
+            0.01,
         );
         let ok = vec![Vector2::new(1.0, 0.5), Vector2::new(-0.3, 0.2)];
         let bad = vec![Vector2::new(f64::NAN, 0.0), Vector2::new(0.0, 1.0)];
@@ -389,6 +392,7 @@ mod tests {
             [0.0; 3],
             None,
             1,
+            0.01,
         );
         assert!(PayloadPlant::new(&cfg).is_lone_body());
         cfg.obstacles = vec![crate::plant::Obstacle::Wall {
