@@ -53,3 +53,25 @@ def test_env_doc_agent_example(root):
     rust = coop.run(scenario).estimates["x"]
     assert np.allclose(ns["res"].estimates["x"], rust, atol=1e-12)
     assert np.allclose(rust[-1], 3.5, atol=1e-6)
+
+
+def test_readme_studies_block_and_the_study_files(root):
+    """The README's study lines and docs/studies.md's example run; the study file they name
+    derives its 200 runs and figures."""
+    import pytest
+
+    pytest.importorskip("pandas")
+    import coop
+
+    readme = (root / "README.md").read_text()
+    code = re.search(r"## Studies.*?\n\n```python\n(.*?)```", readme, re.S).group(1)
+    ns = {"coop": coop}
+    exec(compile(code, "README.md", "exec"), ns)
+    t = ns["study"].table()
+    assert len(t) == 30 and (t["status"] == "ok").all() and {"sigma", "channel.drop_prob", "seed"} <= set(t.columns)
+    doc = (root / "docs/studies.md").read_text()
+    code = re.search(r"```python\n(.*?)```", doc, re.S).group(1)
+    exec(compile(code, "docs/studies.md", "exec"), {})
+    st = coop.load_study(root / "docs/studies/franchi-noise-drops.toml")
+    assert len(st) == 200 and len(st.figures) == 3
+    assert {r.scenario["channel"]["drop_prob"] for r in st.runs} == {0.0, 0.1, 0.2, 0.3}

@@ -21,12 +21,13 @@ from ._coop import __version__
 from .errors import CoopError, InternalError, NotRecorded, ResultFormatError, RouteError, ScenarioError, WireError
 from .result import NetworkStats, Result, RunWarning, load, record_columns
 from .runner import ProgressBar, run, sweep
+from .study import Study, load_study
 from .scenario import Box, Channel, Crash, Friction, Grasp, LinkFailure, Noise, Payload, Record, Scenario, Wall, scenario_schema
 
 __all__ = [
     "Agent", "Box", "Context", "Env", "Inbox", "Local", "Outbox", "Channel", "CoopError", "Crash", "Friction", "Grasp", "InternalError", "LinkFailure",
     "NetworkStats", "Noise", "NotRecorded", "Payload", "ProgressBar", "Record", "Result", "ResultFormatError",
     "RouteError", "RunWarning", "Scenario",
-    "ScenarioError", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",
-    "record_columns", "robots", "run", "scenario_schema", "sweep",
+    "ScenarioError", "Study", "Wall", "WireError", "__version__", "algorithms", "analysis", "graph", "load",
+    "load_study", "record_columns", "robots", "run", "scenario_schema", "sweep",
 ]

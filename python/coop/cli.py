@@ -218,6 +218,9 @@ def main(argv: list[str] | None = None) -> int:
     rp.add_argument("--figures", help="also write each run's figure into this directory")
     sc = sub.add_parser("schema", help="print the scenario format's JSON Schema (derived from the core's types)")
     sc.add_argument("--out", help="write it to this file instead")
+    from .study import cli as study_cli
+
+    study_cli.add_parser(sub)
     b = sub.add_parser("bench", help="time the benchmark workloads through coop.run and coop.sweep")
     b.add_argument("--json", action="store_true", help="print one JSON object (progress lines go to stderr with -v)")
     b.add_argument("--quick", action="store_true", help="n ≤ 10⁴ and fewer steps: under 3 minutes on 2 cores")
@@ -232,12 +235,17 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         return {"demo": cmd_demo, "run": cmd_run, "reproduce": cmd_reproduce, "schema": cmd_schema,
-                "bench": cmd_bench}[args.cmd](args)
+                "bench": cmd_bench, "study": study_cli.cmd_study}[args.cmd](args)
     except (CoopError, OSError, _BadPath) as e:
         print(f"error: {_one_line(e)}", file=sys.stderr)
         return 2
     except MemoryError as e:
         print(f"error: out of memory: {_one_line(e)}", file=sys.stderr)
+        return 2
+    except (ValueError, ImportError) as e:
+        if args.cmd != "study":
+            raise
+        print(f"error: {_one_line(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

@@ -1,0 +1,143 @@
+"""Where a study's runs go: this process, threads, processes, a Dask cluster, or any object
+with ``submit(fn, *args)`` whose futures have ``result()``.
+
+What travels is small: a run's normalised scenario dict out (a few KB for tens of robots), and
+back its summary, its wall time and — only when the study keeps or saves results — the
+:class:`coop.Result` (its arrays). :func:`run_one` never raises: a failing run comes back as an
+error with its message, so one failure does not stop the rest.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+#: Executor names ``Study.run`` takes besides an object.
+NAMES = ("serial", "threads", "processes", "dask")
+
+
+def run_one(scenario: dict, keep: bool) -> dict[str, Any]:
+    """Runs one scenario (in whatever process the executor chose): its summary as plain
+    numbers, its wall time, the result itself when ``keep``, or the error's text."""
+    from ..result import Result  # noqa: F401  (the worker's import of coop)
+    from ..runner import _run_quiet
+
+    t0 = time.perf_counter()
+    try:
+        res = _run_quiet(scenario)
+        summary = res.summary()
+        summary["warnings"] = [str(w) for w in summary.get("warnings", [])]
+        return {"ok": True, "summary": summary, "wall_s": time.perf_counter() - t0,
+                "result": res if keep else None, "error": None}
+    except Exception as e:  # noqa: BLE001 — reported with the run's parameters, the rest go on
+        return {"ok": False, "summary": {}, "wall_s": time.perf_counter() - t0, "result": None,
+                "error": f"{type(e).__name__}: {e}"}
+
+
+class _Serial:
+    """Runs each job when asked for its result: streams in order, in this process."""
+
+    class _Job:
+        def __init__(self, fn: Callable[..., Any], args: tuple) -> None:
+            self.fn, self.args = fn, args
+
+        def result(self) -> Any:
+            return self.fn(*self.args)
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:
+        return self._Job(fn, args)
+
+
+def _workers(workers: int | None) -> int:
+    if workers is None:
+        return os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers: must be a whole number ≥ 1, got {workers!r}")
+    return workers
+
+
+def _is_dask_client(x: Any) -> bool:
+    return type(x).__module__.startswith("distributed") and hasattr(x, "submit") and hasattr(x, "gather")
+
+
+def dask_local_client(workers: int) -> Any:
+    """A Dask cluster of ``workers`` processes on this machine (one thread each, no dashboard,
+    loopback only): zero configuration."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ImportError("executor='dask' needs Dask's distributed: pip install 'coop[dist]'") from None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, host="127.0.0.1")
+    return Client(cluster)
+
+
+@contextmanager
+def executor_for(executor: Any, workers: int | None, scheduler: str | None) -> Iterator[Any]:
+    """The executor object for ``Study.run``'s arguments; started and shut down here when named
+    (``"threads"``, ``"processes"``, ``"dask"``), left running when the caller passed one."""
+    if scheduler is not None:
+        if executor not in (None, "dask"):
+            raise ValueError("scheduler: applies to executor='dask' only")
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ImportError("scheduler= needs Dask's distributed: pip install 'coop[dist]'") from None
+        client = Client(scheduler)
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    if executor is None or executor == "serial":
+        yield _Serial()
+    elif executor == "threads":
+        with cf.ThreadPoolExecutor(max_workers=_workers(workers)) as ex:
+            yield ex
+    elif executor == "processes":
+        # spawn: a forked child would inherit the parent's rayon pools mid-state.
+        with cf.ProcessPoolExecutor(max_workers=_workers(workers),
+                                    mp_context=multiprocessing.get_context("spawn")) as ex:
+            yield ex
+    elif executor == "dask":
+        client = dask_local_client(_workers(workers))
+        try:
+            yield client
+        finally:
+            cluster = client.cluster
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    elif isinstance(executor, str):
+        raise ValueError(f"executor: must be one of {', '.join(NAMES)}, a Dask client or an object with "
+                         f"submit(), got {executor!r}")
+    elif hasattr(executor, "submit"):
+        if workers is not None:
+            raise ValueError("workers: applies to a named executor only; yours decides its own parallelism")
+        yield executor
+    else:
+        raise ValueError(f"executor: must be one of {', '.join(NAMES)}, a Dask client or an object with "
+                         f"submit(), got {type(executor).__name__}")
+
+
+def submit(ex: Any, fn: Callable[..., Any], *args: Any) -> Any:
+    if _is_dask_client(ex):
+        return ex.submit(fn, *args, pure=False)
+    return ex.submit(fn, *args)
+
+
+def as_completed(ex: Any, futures: list[Any]) -> Iterator[Any]:
+    """The futures as they finish (in submission order for executors that cannot say)."""
+    if _is_dask_client(ex):
+        from distributed import as_completed as dask_as_completed
+
+        yield from dask_as_completed(futures)
+    elif futures and all(isinstance(f, cf.Future) for f in futures):
+        yield from cf.as_completed(futures)
+    else:
+        yield from futures

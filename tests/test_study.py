@@ -1,0 +1,214 @@
+"""coop.Study: runs derived from axes and seeds, bit-identical to coop.run on every executor,
+failures kept with their parameters, a resumable directory, the table, the CLI, Dask."""
+
+from __future__ import annotations
+
+import json
+import pickle
+from concurrent.futures import Future
+
+import numpy as np
+import pytest
+
+import coop
+from coop.paper import franchi
+from coop.study import execute, run_key
+
+pd = pytest.importorskip("pandas")
+
+NOISE, DROP = "noise.velocity_std_m_s", "channel.drop_prob"
+
+
+def base() -> coop.Scenario:
+    """franchi, 6 robots, noisy preset, short (its identification phases only: ≈ 0.05 s a run)."""
+    sc = franchi.scenario(6, 0.01, "estimated", 1)
+    return sc.replace(duration_s=franchi.identification_s(sc))
+
+
+def small(**kw) -> coop.Study:
+    return coop.Study(base(), {NOISE: [0.0, 0.02], DROP: [0.0, 0.3]}, seeds=2, name="s", **kw)
+
+
+def test_runs_are_derived_in_a_documented_order_with_stable_keys():
+    st = small()
+    assert len(st) == 8
+    assert [r.params for r in st.runs[:3]] == [
+        {NOISE: 0.0, DROP: 0.0, "seed": 1}, {NOISE: 0.0, DROP: 0.0, "seed": 2}, {NOISE: 0.0, DROP: 0.3, "seed": 1}]
+    assert st.runs[7].params == {NOISE: 0.02, DROP: 0.3, "seed": 2}
+    assert [r.name for r in st.runs[:2]] == ["s-0000", "s-0001"]
+    # The key is the parameters' hash: the same in another study, whatever the order of the axes.
+    other = coop.Study(base(), {DROP: [0.3], NOISE: [0.02]}, seeds=[2])
+    assert other.runs[0].key == st.runs[7].key == run_key({"seed": 2, DROP: 0.3, NOISE: 0.02})
+    # Each run's scenario carries its parameters.
+    s7 = st.runs[7].scenario
+    assert (s7["noise"]["velocity_std_m_s"], s7["channel"]["drop_prob"], s7["seed"]) == (0.02, 0.3, 2)
+    # seeds=k starts at the base's own seed.
+    assert [r.params["seed"] for r in coop.Study(base().replace(seed=7), {}, seeds=3).runs] == [7, 8, 9]
+
+
+def test_zipped_axes_and_builders():
+    z = coop.Study(base(), {NOISE: [0.0, 0.01, 0.02], DROP: [0.0, 0.1, 0.2]}, zip=True)
+    assert [(r.params[NOISE], r.params[DROP]) for r in z.runs] == [(0.0, 0.0), (0.01, 0.1), (0.02, 0.2)]
+    b = coop.Study(franchi.scenario, {"n": [6, 8], "sigma": [0.0]}, seeds=[3], fixed={"mode": "ideal"})
+    assert [(len(r.scenario["robots"]), r.scenario["seed"], r.scenario["algorithm"]["mode"]) for r in b.runs] == [
+        (6, 3, "ideal"), (8, 3, "ideal")]
+
+
+@pytest.mark.parametrize("kw, field", [
+    ({"axes": {"noise.velocity_std": [0.1]}}, "axes.noise.velocity_std"),
+    ({"axes": {NOISE: []}}, f"axes.{NOISE}"),
+    ({"axes": {NOISE: 0.1}}, f"axes.{NOISE}"),
+    ({"axes": {NOISE: [-1.0]}}, "runs[0]"),
+    ({"axes": {NOISE: [0.1, 0.2], DROP: [0.1]}, "zip": True}, "axes"),
+    ({"axes": {NOISE: [0.1, 0.1]}}, "axes"),
+    ({"axes": {"seed": [1]}, "seeds": 2}, "seeds"),
+    ({"axes": {}, "seeds": 0}, "seeds"),
+    ({"axes": {}, "seeds": [1, 1]}, "seeds"),
+])
+def test_bad_studies_are_refused_before_anything_runs(kw, field):
+    with pytest.raises(coop.ScenarioError) as e:
+        coop.Study(base(), kw.pop("axes"), **kw)
+    assert e.value.field.startswith(field), e.value
+
+
+def test_every_run_is_the_run_of_its_scenario_on_every_executor():
+    serial = small().run(keep_results=True)
+    assert not serial.failures
+    for row in serial.rows:
+        alone = coop.run(row.run.scenario)
+        assert np.array_equal(row.result.payload.pose, alone.payload.pose)
+        for k, v in alone.estimates.items():
+            assert np.array_equal(row.result.estimates[k], v, equal_nan=True), k
+    t = serial.table()
+    assert list(t["index"]) == list(range(8)) and (t["status"] == "ok").all()
+    assert {NOISE, DROP, "seed", "wall_s", "z_C_err_m", "m_rel_err", "msgs_dropped"} <= set(t.columns)
+    # Drops happen where asked and nowhere else.
+    assert (t[t[DROP] == 0.0]["msgs_dropped"] == 0).all() and (t[t[DROP] > 0]["msgs_dropped"] > 0).all()
+    metrics = ["z_C_err_m", "m_rel_err", "J_rel_err", "msgs_dropped"]
+    for ex, workers in (("threads", 2), ("processes", 2)):
+        other = small().run(ex, workers=workers).table()
+        for k in metrics:
+            assert np.array_equal(other[k].to_numpy(), t[k].to_numpy(), equal_nan=True), (ex, k)
+
+
+class _OwnExecutor:
+    """Anything with submit() whose futures have result() (here: run at once)."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def submit(self, fn, *args):
+        self.calls += 1
+        f: Future = Future()
+        f.set_result(fn(*args))
+        return f
+
+
+def test_any_submit_executor_and_a_failing_run_kept_with_its_parameters(monkeypatch):
+    import coop.runner
+
+    real = coop.runner._run_quiet
+
+    def flaky(d):
+        if d["seed"] == 2 and d["channel"]["drop_prob"] == 0.3:
+            raise RuntimeError("boom")
+        return real(d)
+
+    monkeypatch.setattr(coop.runner, "_run_quiet", flaky)
+    ex = _OwnExecutor()
+    st = small().run(ex)
+    assert ex.calls == 8
+    assert [(f.run.params[NOISE], f.run.params[DROP], f.run.params["seed"]) for f in st.failures] == [
+        (0.0, 0.3, 2), (0.02, 0.3, 2)]
+    assert all(f.error == "RuntimeError: boom" for f in st.failures)
+    t = st.table()
+    assert list(t["status"]).count("ok") == 6 and t.loc[t["status"] == "error", "z_C_err_m"].isna().all()
+
+
+def test_a_lost_future_is_a_failure_not_a_crash():
+    class Lost:
+        def submit(self, fn, *args):
+            f: Future = Future()
+            f.set_exception(OSError("worker died")) if args[0]["seed"] == 1 else f.set_result(fn(*args))
+            return f
+
+    st = small().run(Lost())
+    assert len(st.failures) == 4 and all("worker died" in f.error for f in st.failures)
+
+
+def test_a_directory_resumes_and_holds_the_table_and_results(tmp_path, monkeypatch):
+    pytest.importorskip("pyarrow")
+    out = tmp_path / "study"
+    first = small().run(out=out, save_results=True)
+    t = pd.read_parquet(out / "table.parquet")
+    assert np.array_equal(t["z_C_err_m"].to_numpy(), first.table()["z_C_err_m"].to_numpy())
+    assert len(list((out / "runs").glob("*.json"))) == 8 and len(list((out / "runs").glob("*.npz"))) == 8
+    assert json.loads((out / "study.json").read_text())["runs"][3]["run"] == first.runs[3].key
+    # The results are read back lazily and are the runs' own.
+    assert np.array_equal(first.result(5).payload.pose, coop.run(first.runs[5].scenario).payload.pose)
+    # Resumed: nothing runs again; a row removed (or failed) runs again.
+    calls = []
+    real = execute.run_one
+    monkeypatch.setattr(execute, "run_one", lambda d, keep: (calls.append(d["seed"]), real(d, keep))[1])
+    again = small().run(out=out, save_results=True)
+    assert calls == [] and all(r.status == "cached" for r in again.rows)
+    assert np.array_equal(again.table()["z_C_err_m"].to_numpy(), t["z_C_err_m"].to_numpy())
+    (out / "runs" / f"{first.runs[6].key}.json").unlink()
+    small().run(out=out, save_results=True)
+    assert calls == [first.runs[6].params["seed"]]
+
+
+def test_what_travels_is_small():
+    st = small()
+    assert len(pickle.dumps(st.runs[0].scenario)) < 8 << 10
+    reply = execute.run_one(st.runs[0].scenario, False)
+    assert reply["ok"] and len(pickle.dumps(reply)) < 4 << 10
+
+
+def test_the_cli_runs_a_study_file_and_resumes(tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    from coop.cli import main
+
+    (tmp_path / "base.toml").write_text(base().to_toml())
+    f = tmp_path / "noise.toml"
+    f.write_text('name = "noise"\nbase = "base.toml"\nseeds = 2\n[axes]\n"noise.velocity_std_m_s" = [0.0, 0.02]\n'
+                 '[[figures]]\nfile = "m.png"\nx = "noise.velocity_std_m_s"\ny = ["m_rel_err", "z_C_err_m"]\n')
+    out = tmp_path / "out"
+    assert main(["study", str(f), "--out", str(out), "--workers", "2", "--executor", "threads", "--quiet"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert (rep["runs"], rep["failed"], rep["cached"]) == (4, 0, 0) and rep["table"]
+    assert rep["figures"] == [str(out / "m.png")] and (out / "m.png").stat().st_size > 10_000
+    assert main(["study", str(f), "--out", str(out), "--quiet"]) == 0
+    assert json.loads(capsys.readouterr().out)["cached"] == 4
+    f.write_text('base = "base.toml"\n[axes]\n"noise.nope" = [0.0]\n')
+    assert main(["study", str(f), "--out", str(out)]) == 2
+    assert "axes.noise.nope" in capsys.readouterr().err
+    for text, field in (('[[figures]]\nfile = "a.png"\nx = "noise.nope"\ny = "m_rel_err"\n', "study.figures[0].x"),
+                        ('[[figures]]\nfile = "a.gif"\nx = "seed"\ny = "m_rel_err"\n', "study.figures[0].file"),
+                        ('nope = 1\n', "study.nope")):
+        f.write_text('base = "base.toml"\nseeds = 2\n' + text)
+        assert main(["study", str(f), "--out", str(out)]) == 2
+        assert field in capsys.readouterr().err, field
+
+
+def test_the_figure_draws_the_median_and_quartiles_and_counts_what_it_left_out():
+    from coop.study.figures import metric_vs_axis, spread
+
+    assert spread([1.0, 2.0, 3.0, 4.0, float("nan")]) == (2.5, 1.75, 3.25, 1)
+    t = pd.DataFrame({"x": [0, 0, 0, 1, 1, 1], "seed": [1, 2, 3] * 2, "status": ["ok"] * 5 + ["error"],
+                      "m": [1.0, 2.0, 3.0, 10.0, float("nan"), 99.0]})
+    fig = metric_vs_axis(t, "x", "m")
+    ax = fig.axes[0]
+    assert list(ax.lines[0].get_ydata()) == [2.0, 10.0]
+    assert "1 runs without a value" in ax.get_legend().get_texts()[0].get_text()
+    assert "1 failed" in fig._suptitle.get_text()
+    with pytest.raises(ValueError, match="'nope': not a column"):
+        metric_vs_axis(t, "x", "nope")
+
+
+def test_a_two_worker_dask_cluster_gives_the_serial_study():
+    pytest.importorskip("distributed")
+    serial = small().run().table()
+    dask = small().run("dask", workers=2).table()
+    for k in ("z_C_err_m", "m_rel_err", "J_rel_err", "msgs_dropped", "bytes_per_robot_step"):
+        assert np.array_equal(dask[k].to_numpy(), serial[k].to_numpy(), equal_nan=True), k
