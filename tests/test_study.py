@@ -206,9 +206,19 @@ def test_the_figure_draws_the_median_and_quartiles_and_counts_what_it_left_out()
         metric_vs_axis(t, "x", "nope")
 
 
-def test_a_two_worker_dask_cluster_gives_the_serial_study():
+def test_a_two_worker_dask_cluster_gives_the_serial_study_and_sweep():
     pytest.importorskip("distributed")
     serial = small().run().table()
-    dask = small().run("dask", workers=2).table()
+    dask = small().run("dask", workers=2).table()  # a local cluster started and closed by the study
     for k in ("z_C_err_m", "m_rel_err", "J_rel_err", "msgs_dropped", "bytes_per_robot_step"):
         assert np.array_equal(dask[k].to_numpy(), serial[k].to_numpy(), equal_nan=True), k
+    # A Client the caller owns: coop.sweep takes it as it is (no get_executor()).
+    client = execute.dask_local_client(2)
+    try:
+        runs = small().runs[::3]
+        for run, got in zip(runs, coop.sweep([r.scenario for r in runs], executor=client)):
+            assert np.array_equal(got.payload.pose, coop.run(run.scenario).payload.pose)
+    finally:
+        cluster = client.cluster
+        client.close()
+        cluster.close()

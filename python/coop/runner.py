@@ -102,7 +102,7 @@ def _run_quiet(d: dict) -> Result:
     return run_agents(d) if is_outside(d) else Result(_coop.run(d, None))
 
 
-def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None, threads: int | None = None) -> list[Result]:
+def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | Any = None, threads: int | None = None) -> list[Result]:
     """Runs many scenarios and returns their results in the order of the input; each result is
     bit-identical to that scenario's own :func:`run`.
 
@@ -113,9 +113,11 @@ def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None, t
     apply in a batch; for a few large teams, :func:`run` them one by one instead). Ctrl-C stops
     the batch within a progress tick of every running scenario.
 
-    With an executor (any ``concurrent.futures.Executor``: processes, or Dask's client for many
-    machines) each scenario is submitted to it as its own :func:`run`; ``threads`` must then be
-    left out."""
+    With an executor (a ``concurrent.futures.Executor``, a Dask ``Client`` — no
+    ``get_executor()`` needed —, or any object with ``submit(fn, *args)`` whose futures have
+    ``result()``) each scenario is submitted to it as its own :func:`run`; ``threads`` must then
+    be left out. For many runs along axes, with a table, failures kept and resuming,
+    :class:`coop.Study`."""
     ds = []
     for i, s in enumerate(scenarios):
         try:
@@ -142,5 +144,7 @@ def sweep(scenarios: Iterable[ScenarioLike], executor: Executor | None = None, t
             _coop.normalize(d)
         except ScenarioError as e:
             raise ScenarioError(f"scenarios[{i}].{e.field}", e.reason) from None
-    futures = [executor.submit(_run_quiet, d) for d in ds]
+    from .study import execute
+
+    futures = [execute.submit(executor, _run_quiet, d) for d in ds]
     return [f.result() for f in futures]
