@@ -149,13 +149,31 @@ def test_a_directory_resumes_and_holds_the_table_and_results(tmp_path, monkeypat
     # Resumed: nothing runs again; a row removed (or failed) runs again.
     calls = []
     real = execute.run_one
-    monkeypatch.setattr(execute, "run_one", lambda d, keep: (calls.append(d["seed"]), real(d, keep))[1])
+    monkeypatch.setattr(execute, "run_one", lambda d, *a: (calls.append(d["seed"]), real(d, *a))[1])
     again = small().run(out=out, save_results=True)
     assert calls == [] and all(r.status == "cached" for r in again.rows)
     assert np.array_equal(again.table()["z_C_err_m"].to_numpy(), t["z_C_err_m"].to_numpy())
     (out / "runs" / f"{first.runs[6].key}.json").unlink()
     small().run(out=out, save_results=True)
     assert calls == [first.runs[6].params["seed"]]
+
+
+def peak_speed(res) -> dict:
+    return {"peak_speed_m_s": float(np.abs(res.payload.twist[:, :2]).max()), "n": -1}
+
+
+def test_metrics_of_ones_own_become_columns_on_every_executor():
+    t = small(metrics=peak_speed).run("processes", workers=2).table()
+    for i in (0, 7):
+        res = coop.run(small().runs[i].scenario)
+        assert t["peak_speed_m_s"][i] == peak_speed(res)["peak_speed_m_s"]
+    assert (t["n"] == -1).all()  # a metric wins over the summary's key of the same name
+    by_name = coop.Study(base(), {}, metrics="test_study:peak_speed").run().table()
+    assert "peak_speed_m_s" in by_name.columns
+    with pytest.raises(coop.ScenarioError, match="study.metrics"):
+        coop.Study(base(), {}, metrics="nope:f")
+    bad = coop.Study(base(), {}, metrics=lambda res: [1]).run()
+    assert "metrics must return a dict" in bad.failures[0].error
 
 
 def test_what_travels_is_small():

@@ -21,9 +21,10 @@ from typing import Any
 NAMES = ("serial", "threads", "processes", "dask")
 
 
-def run_one(scenario: dict, keep: bool) -> dict[str, Any]:
+def run_one(scenario: dict, keep: bool, metrics: Callable[[Any], dict] | None = None) -> dict[str, Any]:
     """Runs one scenario (in whatever process the executor chose): its summary as plain
-    numbers, its wall time, the result itself when ``keep``, or the error's text."""
+    numbers (and ``metrics(result)``'s, which win over the summary's on a shared name), its
+    wall time, the result itself when ``keep``, or the error's text."""
     from ..result import Result  # noqa: F401  (the worker's import of coop)
     from ..runner import _run_quiet
 
@@ -32,6 +33,11 @@ def run_one(scenario: dict, keep: bool) -> dict[str, Any]:
         res = _run_quiet(scenario)
         summary = res.summary()
         summary["warnings"] = [str(w) for w in summary.get("warnings", [])]
+        if metrics is not None:
+            extra = metrics(res)
+            if not isinstance(extra, dict) or not all(isinstance(k, str) for k in extra):
+                raise TypeError(f"metrics must return a dict of names to values, got {type(extra).__name__}")
+            summary.update(extra)
         return {"ok": True, "summary": summary, "wall_s": time.perf_counter() - t0,
                 "result": res if keep else None, "error": None}
     except Exception as e:  # noqa: BLE001 — reported with the run's parameters, the rest go on

@@ -7,6 +7,7 @@
     # builder = "coop.paper.franchi:scenario"   # … or a function called with the axes (and [fixed])
     seeds = 10                       # or a list: [1, 2, 3]
     zip = false                      # true: the axes advance together instead of a grid
+    metrics = "mypkg.metrics:row"    # optional: a function of a Result → dict, extra columns
 
     [axes]
     "noise.velocity_std_m_s" = [0.0, 0.01, 0.02]
@@ -47,7 +48,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover — Python 3.10
     import tomli as tomllib
 
-KEYS = {"name", "base", "builder", "seeds", "zip", "axes", "fixed", "scenario", "figures"}
+KEYS = {"name", "base", "builder", "seeds", "zip", "axes", "fixed", "scenario", "figures", "metrics"}
 FIGURE_KEYS = {"file", "x", "y", "by", "logy", "title", "targets"}
 
 
@@ -97,9 +98,17 @@ def load_study(path: str | pathlib.Path) -> Study:
     if not isinstance(name, str) or not name:
         raise ScenarioError("study.name", "must be a non-empty string")
     study = Study(base, d.get("axes", {}), seeds=d.get("seeds"), zip=d.get("zip", False),
-                  fixed=d.get("fixed"), name=name)
+                  fixed=d.get("fixed"), metrics=_metrics(d.get("metrics")), name=name)
     study.figures = _figures(d.get("figures", []), study)
     return study
+
+
+def _metrics(ref: Any) -> Any:
+    if ref is None:
+        return None
+    if not isinstance(ref, str):
+        raise ScenarioError("study.metrics", "must be 'module:function'")
+    return resolve_builder(ref, "metrics")
 
 
 def _figures(figs: Any, study: Study) -> list[dict[str, Any]]:

@@ -103,17 +103,17 @@ def is_path(name: str) -> bool:
     return "." in name
 
 
-def resolve_builder(ref: str) -> Callable[..., Any]:
-    """``"package.module:function"`` → the function (a study file's ``builder``)."""
+def resolve_builder(ref: str, what: str = "builder") -> Callable[..., Any]:
+    """``"package.module:function"`` → the function (a study file's ``builder`` or ``metrics``)."""
     mod, sep, attr = ref.partition(":")
     if not sep or not mod or not attr:
-        raise ScenarioError("study.builder", f"must be 'module:function', got {ref!r}")
+        raise ScenarioError(f"study.{what}", f"must be 'module:function', got {ref!r}")
     try:
         fn = getattr(importlib.import_module(mod), attr)
     except (ImportError, AttributeError) as e:
-        raise ScenarioError("study.builder", f"{ref!r} cannot be imported: {e}") from None
+        raise ScenarioError(f"study.{what}", f"{ref!r} cannot be imported: {e}") from None
     if not callable(fn):
-        raise ScenarioError("study.builder", f"{ref!r} is not callable")
+        raise ScenarioError(f"study.{what}", f"{ref!r} is not callable")
     return fn
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from . import execute
-from .spec import RunSpec, expand
+from .spec import RunSpec, expand, resolve_builder
 from .store import Store
 
 
@@ -56,17 +56,26 @@ class Study:
     ``axes``: name → values; a grid (every combination) unless ``zip=True`` (the axes advance
     together). ``seeds``: a count (the base's seed and the next ones) or a list, the innermost
     axis. Every run is derived and validated here, before anything runs: a bad path or value
-    raises :class:`coop.ScenarioError` naming the axis or ``runs[i] {params}``."""
+    raises :class:`coop.ScenarioError` naming the axis or ``runs[i] {params}``. ``metrics``: a
+    function of a :class:`coop.Result` returning a dict of numbers, called in the worker beside
+    the summary (its keys become columns; module-level, or ``"module:function"``, so that
+    processes and Dask workers can import it)."""
 
     def __init__(self, base: Any, axes: Mapping[str, Sequence[Any]] | None = None, *,
                  seeds: int | Sequence[int] | None = None, zip: bool = False,
-                 fixed: Mapping[str, Any] | None = None, name: str = "study") -> None:
+                 fixed: Mapping[str, Any] | None = None, metrics: Callable[[Any], dict] | str | None = None,
+                 name: str = "study") -> None:
         if not isinstance(name, str) or not name:
             raise ValueError("name: must be a non-empty string")
         self.name = name
         self.axes = dict(axes or {})
         self.zip = bool(zip)
         self.fixed = dict(fixed or {})
+        if isinstance(metrics, str):
+            metrics = resolve_builder(metrics, "metrics")
+        if metrics is not None and not callable(metrics):
+            raise ValueError("metrics: must be a function of a Result returning a dict, or 'module:function'")
+        self.metrics = metrics
         self.runs: list[RunSpec] = expand(base, self.axes, self.zip, seeds, self.fixed, name)
         self.rows: list[Row] = []
         #: Figures to draw after the runs (a study file's [[figures]]; see :meth:`draw`).
@@ -110,7 +119,7 @@ class Study:
         with execute.executor_for(executor, workers, scheduler) as ex:
             futures: dict[int, tuple[Any, RunSpec]] = {}
             for r in todo:
-                fut = execute.submit(ex, execute.run_one, r.scenario, keep)
+                fut = execute.submit(ex, execute.run_one, r.scenario, keep, self.metrics)
                 futures[id(fut)] = (fut, r)
             for f in execute.as_completed(ex, [fut for fut, _ in futures.values()]):
                 r = futures[id(f)][1]
