@@ -1,9 +1,10 @@
 """Franchi et al. reproduction: how the estimation and tracking errors grow with velocity noise σ.
 
 For n = 6 and n = 20 robots, σ in SIGMAS (m/s, on each measured velocity component) and seeds
-1..10, runs ``franchi.scenario(n, sigma, "estimated", seed)`` (σ = 0 uses the exact-measurement
-defaults, σ > 0 the noisy estimator preset ``coop.algorithms.FRANCHI_NOISY``) and scores it with
-``analysis.franchi_metrics``. A run is "failed" if any metric is NaN (some robot's estimate never
+1..10, runs the study docs/studies/franchi-noise-sweep.toml (``franchi.scenario(n, sigma,
+"estimated", seed)``, a process per core; σ = 0 uses the exact-measurement defaults, σ > 0 the
+noisy estimator preset ``coop.algorithms.FRANCHI_NOISY``) and scores each run with its summary
+(``analysis.franchi_metrics``). A run is "failed" if any metric is NaN (some robot's estimate never
 became valid); failed runs are counted and left out of the mean and (population) std of every
 metric. Writes docs/reproductions/franchi-noise-sweep.json and
 docs/reproductions/figures/franchi-noise-sweep.png. Run from the repo root:
@@ -22,14 +23,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from coop import analysis, run  # noqa: E402
-from coop.paper import franchi  # noqa: E402
+import coop  # noqa: E402
 
 SIZES = (6, 20)
 SIGMAS = (0.0, 0.005, 0.01, 0.02, 0.03, 0.04, 0.05)
 SEEDS = range(1, 11)
 FLOOR = 1e-9  # log-scale stand-in for an exact zero
 OUT = Path("docs/reproductions")
+STUDY = Path(__file__).resolve().parent.parent / "studies" / "franchi-noise-sweep.toml"
 # metric key -> (panel title, the issue's target or None)
 PANELS = {
     "m_rel_err": ("m relative error", 0.02),
@@ -44,12 +45,19 @@ PANELS = {
 METRICS = list(PANELS) + ["track_w_rms_estimated", "bytes_per_robot_step"]
 
 
-def sweep() -> list[dict]:
+def sweep(executor: str = "processes") -> list[dict]:
+    """The study's runs (docs/studies/franchi-noise-sweep.toml), aggregated per (n, σ)."""
+    study = coop.load_study(STUDY)
+    assert study.axes == {"n": list(SIZES), "sigma": list(SIGMAS)}, "the study file and SIZES/SIGMAS disagree"
+    study.run(executor)
+    runs = [r.record() for r in study.rows]
+    assert not study.failures, study.failures
     rows, nan = [], float("nan")
     print("  n σ      failed warned " + " ".join(f"{k[:9]:>9}" for k in PANELS) + "   (means over non-failed seeds)")
     for n in SIZES:
         for sigma in SIGMAS:
-            ms = [analysis.franchi_metrics(run(franchi.scenario(n, sigma, "estimated", s))) for s in SEEDS]
+            ms = [r for r in runs if r["n"] == n and r["sigma"] == sigma]
+            assert [r["seed"] for r in ms] == list(SEEDS)
             ok = [m for m in ms if not any(math.isnan(m[k]) for k in METRICS)]
             row = {"n": n, "sigma": sigma, "seeds": len(ms), "failed": len(ms) - len(ok),
                    "warned": sum(bool(m["warnings"]) for m in ms)}
