@@ -240,3 +240,19 @@ def test_a_two_worker_dask_cluster_gives_the_serial_study_and_sweep():
         cluster = client.cluster
         client.close()
         cluster.close()
+
+
+def test_the_reproductions_study_files_derive_their_runs(root):
+    """docs/studies' files behind the franchi noise and fault sweeps (their scripts run them)."""
+    from coop.algorithms.franchi import faults
+
+    noise = coop.load_study(root / "docs/studies/franchi-noise-sweep.toml")
+    assert len(noise) == 140 and noise.runs[0].scenario == franchi.scenario(6, 0.0, "estimated", 1).validate()
+    lossy = coop.load_study(root / "docs/studies/franchi-faults-lossy.toml")
+    crash = coop.load_study(root / "docs/studies/franchi-faults-crash.toml", seeds=2)
+    assert (len(lossy), len(crash)) == (60, 20) and lossy.metrics is faults.row
+    last = crash.runs[-1]
+    assert last.params == {"phase": "track", "crashed": 2, "seed": 2}
+    assert [c["robot"] for c in last.scenario["channel"]["crashes"]] == [0, 3]
+    assert last.scenario["channel"]["crashes"][1]["t_s"] == 62.0 + 1.3
+    assert last.scenario["duration_s"] == franchi.scenario(6).validate()["duration_s"] + faults.EXTRA_S

@@ -4,11 +4,12 @@ that a repeated identification has time to finish.
 
     python docs/reproductions/franchi_faults.py [--seeds 5] [--out docs/reproductions]
 
-Writes franchi-faults.json (one row per run) and figures/franchi-faults.png. Each row: the
-channel, the seed, the worst live robot's relative m and J error and z_C error at the end of
-the run (NaN when no live robot holds a valid estimate), how many live robots end with every
-estimate valid, whether any robot reported a valid estimate that is off by more than 5 %, and
-the load's peak speed.
+Runs the two studies docs/studies/franchi-faults-{lossy,crash}.toml (their scenario and score:
+``coop.algorithms.franchi.faults``), a process per core, and writes franchi-faults.json (one row
+per run) and figures/franchi-faults.png. Each row: the channel, the seed, the worst live robot's
+relative m and J error and z_C error at the end of the run (NaN when no live robot holds a valid
+estimate), how many live robots end with every estimate valid, whether any robot reported a
+valid estimate that is off by more than 5 %, and the load's peak speed.
 """
 
 from __future__ import annotations
@@ -21,53 +22,28 @@ import time
 import numpy as np
 
 import coop
-import coop.paper.franchi as pf
-from coop import analysis
+from coop.algorithms.franchi import faults
 
 LABEL = {"m_rel_err": "m", "J_rel_err": "J", "z_C_err_m": "z_C"}
-PHASE_TIMES = {"spin": 10.0, "inertia": 25.0, "observe": 40.0, "mass": 52.0, "track": 62.0}
+PHASE_TIMES = faults.PHASE_TIMES
+STUDIES = pathlib.Path(__file__).resolve().parent.parent / "studies"
+SCORE = ("alive", "valid", "m_rel_err", "J_rel_err", "z_C_err_m", "wrong_but_valid", "peak_speed_m_s", "warnings")
 
 
-def one(channel: dict, seed: int) -> dict:
-    d = pf.scenario(6).to_dict()
-    d["channel"] = channel
-    d["seed"] = seed
-    d["duration_s"] += 30.0
-    res = coop.run(d)
-    tr = analysis.franchi_truth(res)
-    e = res.estimates
-    alive = res.robots.alive[-1]
-    valid = np.nan_to_num(e["valid"][-1, :, 0]) == analysis.FRANCHI_VALID_ALL
-    m_err = np.abs(e["m"][-1, :, 0] / tr.m_kg - 1.0)
-    j_err = np.abs(e["J"][-1, :, 0] / tr.J_kg_m2 - 1.0)
-    zc = np.linalg.norm(e["z_c"][-1] - tr.z_c[-1], axis=1)
-    ok = alive & valid
-
-    def worst(a: np.ndarray) -> float:
-        return float(np.max(a[ok])) if ok.any() else float("nan")
-
-    wrong = bool(np.any(ok & ((m_err > 0.05) | (j_err > 0.05))))
-    return {
-        "channel": channel, "seed": seed, "alive": int(alive.sum()), "valid": int(ok.sum()),
-        "m_rel_err": worst(m_err), "J_rel_err": worst(j_err), "z_C_err_m": worst(zc),
-        "wrong_but_valid": wrong,
-        "peak_speed_m_s": float(np.abs(res.payload.twist[:, :2]).max()),
-        "warnings": len(res.warnings),
-    }
+def _row(record: dict, channel: dict) -> dict:
+    return {"channel": channel, "seed": record["seed"], **{k: record[f"fault_{k}"] for k in SCORE}}
 
 
 def sweep(seeds: int) -> list[dict]:
     rows = []
-    for drop in (0.0, 0.1, 0.2, 0.3):
-        for lat in (1, 2, 5):
-            for s in range(1, seeds + 1):
-                rows.append(one({"drop_prob": drop, "latency_rounds": lat}, s) | {"case": "lossy"})
-    for phase, t in PHASE_TIMES.items():
-        for crashed in ([2], [0, 3]):
-            crashes = [{"robot": r, "t_s": t + 1.3 * i} for i, r in enumerate(crashed)]
-            for s in range(1, seeds + 1):
-                row = one({"crashes": crashes, "drop_prob": 0.1, "latency_rounds": 2}, s)
-                rows.append(row | {"case": "crash", "phase": phase, "crashed": len(crashed)})
+    lossy = coop.load_study(STUDIES / "franchi-faults-lossy.toml", seeds=seeds).run("processes")
+    crash = coop.load_study(STUDIES / "franchi-faults-crash.toml", seeds=seeds).run("processes")
+    assert not lossy.failures and not crash.failures, lossy.failures + crash.failures
+    for r in (row.record() for row in lossy.rows):
+        rows.append(_row(r, faults.channel(r["drop_prob"], r["latency_rounds"])) | {"case": "lossy"})
+    for r in (row.record() for row in crash.rows):
+        ch = faults.channel(crash.fixed["drop_prob"], crash.fixed["latency_rounds"], r["phase"], r["crashed"])
+        rows.append(_row(r, ch) | {"case": "crash", "phase": r["phase"], "crashed": r["crashed"]})
     return rows
 
 

@@ -66,8 +66,9 @@ def read_study_file(path: str | pathlib.Path) -> dict[str, Any]:
     return d
 
 
-def load_study(path: str | pathlib.Path) -> Study:
-    """The :class:`Study` a study file defines (every run derived and validated)."""
+def load_study(path: str | pathlib.Path, seeds: int | list[int] | None = None) -> Study:
+    """The :class:`Study` a study file defines (every run derived and validated); ``seeds``
+    replaces the file's."""
     from ..scenario import Scenario
 
     p = pathlib.Path(path)
@@ -97,7 +98,7 @@ def load_study(path: str | pathlib.Path) -> Study:
     name = d.get("name", p.stem)
     if not isinstance(name, str) or not name:
         raise ScenarioError("study.name", "must be a non-empty string")
-    study = Study(base, d.get("axes", {}), seeds=d.get("seeds"), zip=d.get("zip", False),
+    study = Study(base, d.get("axes", {}), seeds=d.get("seeds") if seeds is None else seeds, zip=d.get("zip", False),
                   fixed=d.get("fixed"), metrics=_metrics(d.get("metrics")), name=name)
     study.figures = _figures(d.get("figures", []), study)
     return study
