@@ -75,3 +75,28 @@ def test_readme_studies_block_and_the_study_files(root):
     st = coop.load_study(root / "docs/studies/franchi-noise-drops.toml")
     assert len(st) == 200 and len(st.figures) == 3
     assert {r.scenario["channel"]["drop_prob"] for r in st.runs} == {0.0, 0.1, 0.2, 0.3}
+
+
+def test_readme_watching_block(root, tmp_path, monkeypatch):
+    """The README's animation and viewer lines run as printed: a 31-frame GIF at real time,
+    and a rerun recording (where the viewer extra is installed)."""
+    import pytest
+    from PIL import Image
+
+    import coop
+    from coop.paper import berman
+
+    readme = (root / "README.md").read_text()
+    code = re.search(r"## Watching a run.*?\n\n```python\n(.*?)```", readme, re.S).group(1)
+    try:
+        import rerun  # noqa: F401
+    except ImportError:
+        code = "\n".join(line for line in code.splitlines() if "to_rerun" not in line)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {"coop": coop, "berman": berman})
+    with Image.open(tmp_path / "berman.gif") as im:
+        assert im.n_frames == 31 and im.info["duration"] == 100
+    if "to_rerun" in code:
+        assert (tmp_path / "berman.rrd").stat().st_size > 0
+    else:
+        pytest.skip("the viewer extra is not installed: the GIF was checked, not the .rrd")

@@ -56,10 +56,11 @@ def test_nothing_outside_the_algorithm_folders_names_an_algorithm():
     kinds = core_kinds()
     generic = [ROOT / "crates/coop_core/src/sim", ROOT / "crates/coop_core/src/scenario",
                ROOT / "python/coop/analysis.py", ROOT / "python/coop/plot.py", ROOT / "python/coop/cli.py",
-               ROOT / "python/coop/runner.py", ROOT / "python/coop/result.py"]
-    files = [p for g in generic for p in ([g] if g.is_file() else sorted(g.rglob("*.rs")))]
+               ROOT / "python/coop/runner.py", ROOT / "python/coop/result.py", ROOT / "python/coop/animate.py",
+               ROOT / "python/coop/viewer.py", ROOT / "python/coop/study"]
+    files = [p for g in generic for p in ([g] if g.is_file() else sorted([*g.rglob("*.rs"), *g.rglob("*.py")]))]
     pattern = re.compile(r"(algorithms::(" + "|".join(kinds) + r")\b|AlgorithmSpec::[A-Z]|\"kind\": \"("
-                         + "|".join(kinds) + r")\")")
+                         + "|".join(kinds) + r")\"|\bentry\(\"|[\"'](" + "|".join(kinds) + r")[\"']\s*[:,\]])")
     for path in files:
         text = path.read_text()
         if path.suffix == ".rs":

@@ -123,6 +123,32 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _animation_every(args: argparse.Namespace, sc: Any) -> int:
+    """Checks ``--animate`` against the scenario before the run (the channels it draws from,
+    a GIF's frame count) and returns ``every``: ``--every``, or a frame per ~0.1 s of simulated
+    time within the GIF frame cap (:func:`coop.animate.suggest_every`)."""
+    from . import animate
+
+    d = sc.validate()
+    missing = [c for c in animate.REQUIRED_CHANNELS if c not in d["record"]["channels"]]
+    if missing:
+        raise _BadPath(f"--animate {args.animate}: the scenario does not record {', '.join(missing)}: add "
+                       f"{' and '.join(repr(c) for c in missing)} to record.channels")
+    # The recorder's samples: t = 0, one every record.every steps, and the last instant.
+    steps = math.floor(d["duration_s"] / d["dt_s"] + 0.5)
+    kept = int(d["record"]["every"])
+    samples = 1 + steps // kept + (1 if steps % kept else 0)
+    gif = pathlib.Path(args.animate).suffix.lower() == ".gif"
+    if args.every is None:
+        return animate.suggest_every(d["dt_s"] * kept, samples, max_frames=animate.MAX_GIF_FRAMES if gif else samples)
+    frames = math.ceil(samples / args.every)
+    if gif and frames > animate.MAX_GIF_FRAMES:
+        raise _BadPath(f"--every {args.every}: {frames} GIF frames, more than {animate.MAX_GIF_FRAMES} (a GIF is "
+                       f"held in memory until written): use --every ≥ {math.ceil(samples / animate.MAX_GIF_FRAMES)} "
+                       "or an .mp4")
+    return int(args.every)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run
     from .scenario import Scenario
@@ -131,17 +157,34 @@ def cmd_run(args: argparse.Namespace) -> int:
         _writable("--out", args.out)
     if args.plot:
         _plot_format("--plot", _writable("--plot", args.plot))
+    if args.every is not None and not args.animate:
+        raise _BadPath("--every is the animation's: give --animate PATH too")
+    if args.every is not None and args.every < 1:
+        raise _BadPath(f"--every {args.every}: must be a whole number ≥ 1")
+    if args.animate:
+        from .animate import writer_name
+
+        _writable("--animate", args.animate)
+        try:
+            writer_name(args.animate)
+        except (ValueError, RuntimeError) as e:
+            raise _BadPath(f"--animate {e}") from None
     sc = Scenario.from_file(args.file)
+    every = _animation_every(args, sc) if args.animate else 1
     res = run(sc, progress=args.progress)  # validates first: bad input stops before anything runs
     if args.out:
         res.save(args.out)
     if args.plot:
         res.plot(args.plot)
+    if args.animate:
+        res.animate(args.animate, every=every, max_frames=None)  # the frame count was checked above
     s = res.summary()
     if args.out:
         s["saved_to"] = str(args.out)
     if args.plot:
         s["plot"] = str(args.plot)
+    if args.animate:
+        s["animation"] = str(args.animate)
     print(_dumps(s))
     return 0
 
@@ -212,6 +255,11 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("file")
     r.add_argument("--out", help="save the whole result (.npz)")
     r.add_argument("--plot", help="save the standard figure (PNG, PDF, SVG)")
+    r.add_argument("--animate", metavar="PATH",
+                   help="save an animation of the run (.gif; .mp4 with ffmpeg on the PATH)")
+    r.add_argument("--every", type=int, metavar="K",
+                   help="with --animate: a frame every K recorded samples (default: one per ~0.1 s of simulated "
+                        "time, at most 1000 GIF frames)")
     rp = sub.add_parser("reproduce", help="reproduce a paper's results")
     rp.add_argument("paper", help="a paper's name: " + ", ".join(_paper_names()))
     rp.add_argument("--json", action="store_true", help="print the figures as JSON")

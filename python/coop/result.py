@@ -210,6 +210,21 @@ class Result:
 
         return plot.plot_result(self, path=path, **kw)
 
+    def animate(self, path: str | pathlib.Path, every: int = 1, fps: float | None = None, **kw: Any) -> pathlib.Path:
+        """Writes the run as an animation (GIF with Pillow, or MP4 when ffmpeg is on the PATH,
+        chosen by the suffix of ``path``): one frame every ``every`` recorded samples. See
+        :func:`coop.animate.animate`."""
+        from . import animate
+
+        return animate.animate(self, path, every=every, fps=fps, **kw)
+
+    def to_rerun(self, path: str | pathlib.Path, **kw: Any) -> pathlib.Path:
+        """Writes the run as a rerun recording (``.rrd``, headless) for the rerun viewer; needs
+        the ``viewer`` extra (``pip install 'coop[viewer]'``). See :func:`coop.viewer.to_rerun`."""
+        from . import viewer
+
+        return viewer.to_rerun(self, path, **kw)
+
     def save(self, path: str | pathlib.Path) -> pathlib.Path:
         """Writes every array and the metadata to one ``.npz`` (lossless: dtypes and values
         round-trip exactly); read it back with :func:`coop.load`."""

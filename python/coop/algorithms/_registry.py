@@ -37,12 +37,16 @@ class Paper:
 class Entry:
     """One algorithm. ``metrics(res) -> dict`` gives the headline numbers of a run (an empty
     dict when the channels it needs were not recorded); ``figure(res, fig=None, **kw)`` draws
-    its standard figure."""
+    its standard figure. ``points(res) -> (T, n, 2) array`` (optional) gives where each robot's
+    estimates put the load's centre of mass, world frame, metres (NaN where a robot has none):
+    animations draw them beside the true C, labelled ``points_label``."""
 
     kind: str
     metrics: str | None = None
     figure: str | None = None
     papers: tuple[Paper, ...] = field(default_factory=tuple)
+    points: str | None = None
+    points_label: str = "estimates of C"
 
     def summary(self, res: Any) -> dict[str, Any]:
         return dict(_resolve(self.metrics)(res)) if self.metrics else {}
@@ -51,6 +55,10 @@ class Entry:
         if self.figure is None:
             raise ValueError(f"no standard figure for algorithm {self.kind!r}")
         return _resolve(self.figure)(res, **kw)
+
+    def estimated_points(self, res: Any) -> Any:
+        """Each robot's estimate of C, (T, n, 2), or None when the algorithm has none."""
+        return _resolve(self.points)(res) if self.points else None
 
 
 _ENTRIES: dict[str, Entry] = {}

@@ -47,6 +47,8 @@ register(Entry(
     kind="el_observer",
     metrics=f"{__name__}.metrics:summary",
     figure=f"{__name__}.figure:plot_el_observer",
+    points=f"{__name__}.metrics:load_point_readings",
+    points_label="readings of C",
     papers=(Paper(
         name="el-observer",
         title="The distributed-observer paper: networked mobile manipulators",

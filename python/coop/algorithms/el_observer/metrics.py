@@ -106,3 +106,12 @@ def summary(res: Any) -> dict:
     em.pop("warnings")
     out.update(em)
     return out
+
+
+def load_point_readings(res: Any) -> np.ndarray | None:
+    """Each robot's reading of the load point's position from its own joints and grasp, the
+    first two components of the probe ``x``, (T, n, 2), world frame (m); None when ``x`` was
+    not recorded (the animation's layer)."""
+    if "x" not in res.estimates:
+        return None
+    return np.asarray(res.estimates["x"])[..., :2]

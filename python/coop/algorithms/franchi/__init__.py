@@ -66,6 +66,8 @@ register(Entry(
     kind="franchi",
     metrics=f"{__name__}.metrics:summary",
     figure=f"{__name__}.figure:plot_franchi",
+    points=f"{__name__}.metrics:estimated_com",
+    points_label="estimates of C",
     papers=(Paper(
         name="franchi",
         title="Franchi, Petitti & Rizzo: estimation and tracking of an unknown load",

@@ -156,3 +156,13 @@ def summary(res: Any) -> dict:
     fm.pop("warnings")
     out.update(fm)
     return out
+
+
+def estimated_com(res: Any) -> np.ndarray | None:
+    """Where each robot's estimates put the centre of mass C, (T, n, 2), world frame (m):
+    p_C = p_G − z_C = p_Ci − ẑ_i − ẑ_C (NaN until both are formed, and for crashed robots).
+    None when the probes ``z_i`` and ``z_c`` were not recorded (the animation's layer)."""
+    e = res.estimates
+    if "z_i" not in e or "z_c" not in e:
+        return None
+    return np.asarray(res.robots.pos) - e["z_i"] - e["z_c"]
