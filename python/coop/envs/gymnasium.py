@@ -136,6 +136,15 @@ class _Layout:
     def action_box(self) -> spaces.Box:
         return spaces.Box(low=self.act_low, high=self.act_high, dtype=np.float64)
 
+    def team_boxes(self) -> tuple[spaces.Box, spaces.Box]:
+        """The team's observation (every robot's row and alive flag) and action (every robot's
+        command and message numbers) of one copy, robot-major: :func:`_team_obs`'s and
+        :func:`_team_actions`'s layouts."""
+        row = self.robot_box(alive=True)
+        obs = spaces.Box(low=np.tile(row.low, self.n), high=np.tile(row.high, self.n), dtype=np.float64)
+        act = spaces.Box(low=np.tile(self.act_low, self.n), high=np.tile(self.act_high, self.n), dtype=np.float64)
+        return obs, act
+
     def env_actions(self, a: np.ndarray, send: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """A (B, n, C + M) array of per-robot actions, clipped to the action space, as
         :meth:`coop.Env.step`'s dict; ``send`` (B, n): which robots send (all by default)."""
@@ -158,6 +167,30 @@ class _Layout:
 
     def state_box(self) -> spaces.Box:
         return spaces.Box(low=-np.inf, high=np.inf, shape=(6 + 2 * self.n,), dtype=np.float64)
+
+
+class _Wrapper:
+    """What every wrapper holds and sets up first (:meth:`_open`): ``render_mode``, its
+    :class:`coop.Env` (``coop_env``, ``copy=False``: what the wrappers return is built anew), the
+    ``_layout``, ``n``, ``neighbors`` and ``metadata`` with the scenario's ``render_fps``."""
+
+    metadata: dict[str, Any]
+    render_mode: str | None
+    coop_env: Env
+    _layout: _Layout
+    n: int
+    neighbors: np.ndarray
+
+    def _open(self, scenario: ScenarioLike, num_envs: int, autoreset: bool, *, reward: Any,
+              message_width: int | None, max_command: float, max_message: float, per_neighbor_messages: bool,
+              render_mode: str | None, record: bool, threads: int) -> None:
+        self.render_mode = _render_mode(render_mode)
+        self.coop_env = Env(_scenario(scenario, message_width), num_envs, reward=reward, autoreset=autoreset,
+                            record=record, threads=threads, copy=False)
+        self._layout = _Layout(self.coop_env, max_command, max_message, per_neighbor_messages)
+        self.n = self.coop_env.n
+        self.neighbors = self.coop_env.neighbors
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.coop_env.dt_s}
 
 
 def _can_render(render_mode: str | None) -> bool:
@@ -194,7 +227,7 @@ def _team_actions(layout: _Layout, actions: Any, num_envs: int) -> dict[str, np.
 # -- the environments -------------------------------------------------------------------------
 
 
-class CoopVectorEnv(VectorEnv):
+class CoopVectorEnv(_Wrapper, VectorEnv):
     """``num_envs`` copies of one scenario as a Gymnasium vector environment: one centralized
     action per copy for the whole team (layouts, units, autoreset and seeds: see
     :mod:`coop.envs.gymnasium`).
@@ -217,19 +250,11 @@ class CoopVectorEnv(VectorEnv):
                  message_width: int | None = None, max_command: float = 10.0, max_message: float = 1.0,
                  per_neighbor_messages: bool = False, render_mode: str | None = None, record: bool = False,
                  threads: int = 0) -> None:
-        self.render_mode = _render_mode(render_mode)
-        self.coop_env = Env(_scenario(scenario, message_width), num_envs, reward=reward, autoreset=True,
-                            record=record, threads=threads, copy=False)  # what we return is built anew
-        self._layout = _Layout(self.coop_env, max_command, max_message, per_neighbor_messages)
+        self._open(scenario, num_envs, True, reward=reward, message_width=message_width, max_command=max_command,
+              max_message=max_message, per_neighbor_messages=per_neighbor_messages, render_mode=render_mode,
+              record=record, threads=threads)
         self.num_envs = self.coop_env.num_envs
-        self.n = self.coop_env.n
-        self.neighbors = self.coop_env.neighbors
-        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.coop_env.dt_s}
-        row = self._layout.robot_box(alive=True)
-        self.single_observation_space = spaces.Box(low=np.tile(row.low, self.n), high=np.tile(row.high, self.n),
-                                                   dtype=np.float64)
-        self.single_action_space = spaces.Box(low=np.tile(self._layout.act_low, self.n),
-                                              high=np.tile(self._layout.act_high, self.n), dtype=np.float64)
+        self.single_observation_space, self.single_action_space = self._layout.team_boxes()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
@@ -276,7 +301,7 @@ class CoopVectorEnv(VectorEnv):
         return f"CoopVectorEnv(num_envs={self.num_envs}, n={self.n})"
 
 
-class CoopEnv(gymnasium.Env[np.ndarray, np.ndarray]):
+class CoopEnv(_Wrapper, gymnasium.Env[np.ndarray, np.ndarray]):
     """One copy of a scenario as a plain ``gymnasium.Env``: the team under one centralized
     action, with :class:`CoopVectorEnv`'s single observation and action spaces, rewards and
     infos (``step``, ``t_s``; see :mod:`coop.envs.gymnasium`). The episode ends with
@@ -288,18 +313,10 @@ class CoopEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def __init__(self, scenario: ScenarioLike, *, reward: Any = "velocity_tracking", message_width: int | None = None,
                  max_command: float = 10.0, max_message: float = 1.0, per_neighbor_messages: bool = False,
                  render_mode: str | None = None, record: bool = False, threads: int = 1) -> None:
-        self.render_mode = _render_mode(render_mode)
-        self.coop_env = Env(_scenario(scenario, message_width), 1, reward=reward, autoreset=False, record=record,
-                            threads=threads, copy=False)  # what we return is built anew
-        self._layout = _Layout(self.coop_env, max_command, max_message, per_neighbor_messages)
-        self.n = self.coop_env.n
-        self.neighbors = self.coop_env.neighbors
-        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.coop_env.dt_s}
-        row = self._layout.robot_box(alive=True)
-        self.observation_space = spaces.Box(low=np.tile(row.low, self.n), high=np.tile(row.high, self.n),
-                                            dtype=np.float64)
-        self.action_space = spaces.Box(low=np.tile(self._layout.act_low, self.n),
-                                       high=np.tile(self._layout.act_high, self.n), dtype=np.float64)
+        self._open(scenario, 1, False, reward=reward, message_width=message_width, max_command=max_command,
+              max_message=max_message, per_neighbor_messages=per_neighbor_messages, render_mode=render_mode,
+              record=record, threads=threads)
+        self.observation_space, self.action_space = self._layout.team_boxes()
         self._running = False
 
     def reset(self, *, seed: int | None = None,

@@ -58,14 +58,13 @@ import gymnasium
 import numpy as np
 from pettingzoo import ParallelEnv
 
-from ..env import Env
 from ..runner import ScenarioLike
-from .gymnasium import _can_render, _Layout, _render_mode, _scenario
+from .gymnasium import _can_render, _Wrapper
 
 __all__ = ["CoopParallelEnv"]
 
 
-class CoopParallelEnv(ParallelEnv):
+class CoopParallelEnv(_Wrapper, ParallelEnv):
     """One copy of a scenario as a PettingZoo ``ParallelEnv`` (layouts, units, seeds: see
     :mod:`coop.envs.pettingzoo`).
 
@@ -86,13 +85,9 @@ class CoopParallelEnv(ParallelEnv):
                  seed: int | None = None, render_mode: str | None = None, max_command: float = 10.0,
                  max_message: float = 1.0, per_neighbor_messages: bool = False, record: bool = False,
                  threads: int = 1) -> None:
-        self.render_mode = _render_mode(render_mode)
-        self.coop_env = Env(_scenario(scenario, message_width), 1, reward=reward, autoreset=False, record=record,
-                            threads=threads, copy=False)  # what we return is built anew
-        self._layout = _Layout(self.coop_env, max_command, max_message, per_neighbor_messages)
-        self.n = self.coop_env.n
-        self.neighbors = self.coop_env.neighbors
-        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.coop_env.dt_s}
+        self._open(scenario, 1, False, reward=reward, message_width=message_width, max_command=max_command,
+              max_message=max_message, per_neighbor_messages=per_neighbor_messages, render_mode=render_mode,
+              record=record, threads=threads)
         self.possible_agents: list[str] = [f"robot_{i}" for i in range(self.n)]
         self.agents: list[str] = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
