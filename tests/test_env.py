@@ -129,9 +129,13 @@ def test_bad_input_is_refused_with_its_name():
         coop.Env(scenario(), num_envs=10**9)  # refused before anything is built
     with pytest.raises(coop.ScenarioError, match="rounds_per_step"):
         coop.Env(scenario(width=1, rounds_per_step=2))
+    with pytest.raises(ValueError, match="threads"):
+        coop.Env(scenario(), threads=2**33)
     env = coop.Env(scenario(width=1), num_envs=2)
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.zeros((2, 4, 2)))
+    with pytest.raises(ValueError, match="seed"):
+        env.reset(seed=2**64)
     env.reset()
     with pytest.raises(ValueError, match=r"command: expected shape"):
         env.step(np.zeros((2, 4, 3)))
@@ -214,8 +218,13 @@ def test_copy_false_reuses_the_arrays_and_says_the_same(autoreset):
         with pytest.raises(ValueError, match="reset"):
             b.step(act)
     else:
+        before = {k: v.copy() for k, v in b._obs.items()}
+        k = rb[4]["step"].copy()
         with pytest.raises(ValueError, match="also an input"):
             b.step({"command": np.zeros((3, 4, 2)), "message": b._obs["inbox"]})
+        for key, v in before.items():  # refused before anything ran: nothing changed
+            assert np.array_equal(b._obs[key], v), key
+        assert np.array_equal(b.step(act)[4]["step"], k + 1)
 
 
 def test_two_threads_on_one_env_do_not_deadlock():

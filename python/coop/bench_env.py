@@ -55,19 +55,19 @@ def _time_env(num_envs: int, n: int, threads: int, copy: bool, steps: int, repea
         env.step(action)
     x0 = env.state()["pose"][:, 0].copy()
     best = math.inf
-    resets = 0
     alive = True
     for _ in range(repeats):
         t0 = time.perf_counter()
         for _ in range(steps):
             obs, _, _, _, infos = env.step(action)
         best = min(best, time.perf_counter() - t0)
-        resets += int(infos["reset"].sum())
         alive = alive and bool(obs["alive"].all())
     moved = bool((env.state()["pose"][:, 0] > x0).all())
+    # No copy reset inside the timing: every copy has played every step since env.reset().
+    unreset = bool((infos["step"] == 5 + repeats * steps).all())
     return {"num_envs": num_envs, "n": n, "threads": threads, "copy": copy, "steps": steps,
             "env_steps_per_s": num_envs * steps / best, "robot_steps_per_s": num_envs * n * steps / best,
-            "us_per_step": best / steps * 1e6, "working": moved and alive and resets == 0}
+            "us_per_step": best / steps * 1e6, "working": moved and alive and unreset}
 
 
 def _agents(steps: int) -> list[dict[str, Any]]:

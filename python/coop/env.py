@@ -76,8 +76,8 @@ class Env:
                  autoreset: bool = True, record: bool = False, threads: int = 0, copy: bool = True) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs: must be a whole number ≥ 1, got {num_envs!r}")
-        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 0:
-            raise ValueError(f"threads: must be a whole number ≥ 0 (0: one per core), got {threads!r}")
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or not 0 <= threads < 2**32:
+            raise ValueError(f"threads: must be a whole number in [0, 2³²) (0: one per core), got {threads!r}")
         self._core = _coop.EnvCore(_as_dict(scenario), int(num_envs), bool(record), bool(autoreset), int(threads),
                                    bool(copy))
         s = self._core.shape
@@ -103,8 +103,9 @@ class Env:
         """Starts every copy's next episode (``seed``: a new base seed, which also restarts
         the episode count) and returns ``(observations, infos)``; infos hold ``step``,
         ``t_s`` and ``reset`` per copy."""
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
-            raise ValueError(f"seed: must be a whole number ≥ 0, got {seed!r}")
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
+                                 or not 0 <= seed < 2**64):
+            raise ValueError(f"seed: must be a whole number in [0, 2⁶⁴), got {seed!r}")
         obs, infos = self._core.reset(None if seed is None else int(seed))
         self._obs = obs
         if self.reward is not None and hasattr(self.reward, "reset"):

@@ -1,5 +1,6 @@
 //! The step API's throughput (`sim::env`): what a policy stepping `coop.Env` costs, without
-//! Python (`python -m coop bench --env` times the same through the binding, `docs/benchmarks.md`).
+//! Python (the `env` section of `python -m coop bench` times the same through the binding;
+//! `docs/benchmarks.md`).
 //!
 //! * `env/batch_4/threads_{1,2}` — ids B ∈ {1, 64, 1024}: B copies of a 4-robot transport task
 //!   (a 0.5 m square load of 1 kg, four 0.05 kg robots at its corners, VMAS `transport`'s
@@ -67,6 +68,8 @@ struct Bench {
     env: EnvBatch,
     command: Vec<f64>,
     bufs: Buffers,
+    /// Steps played since the reset: every copy's step count while none has reset.
+    played: u64,
 }
 
 impl Bench {
@@ -80,6 +83,7 @@ impl Bench {
                 .collect(),
             bufs: Buffers::new(copies, &s),
             env,
+            played: 0,
         };
         let (o, i) = b.bufs.views();
         b.env.reset(None, o, i).expect("reset");
@@ -98,6 +102,7 @@ impl Bench {
                 i,
             )
             .expect("step");
+        self.played += 1;
     }
 
     /// After a few more steps, the load of every copy has moved along +x since `x0`, and no
@@ -111,8 +116,8 @@ impl Bench {
             "every robot observed alive"
         );
         assert!(
-            !self.bufs.reset.iter().any(|&r| r),
-            "no copy reset inside the measurement"
+            self.bufs.step.iter().all(|&k| k == self.played),
+            "no copy reset inside the measurement (every copy has played every step since the reset)"
         );
         for (b, &x) in x0.iter().enumerate() {
             assert!(self.x(b) > x, "copy {b}: the load did not move");

@@ -396,3 +396,29 @@ fn a_copy_of_crashed_robots_ends_and_a_taken_run_stays_put() {
     let (o, i) = b.split();
     e.step(act, o, i).unwrap();
 }
+
+/// A team that is all crashed at t = 0 would end every episode before its first step (and
+/// autoreset would start the next one forever): refused, naming the field; one robot left
+/// running is a team.
+#[test]
+fn a_team_all_crashed_at_the_start_is_refused() {
+    let crashed = |robots: &[u32]| {
+        python(
+            &common::berman(&[0.0, 180.0], 1.0, 0.0, 1.0).with_channel(ChannelModel {
+                crashes: robots
+                    .iter()
+                    .map(|&robot| Crash { robot, t_s: 0.0 })
+                    .collect(),
+                ..ChannelModel::default()
+            }),
+            0,
+        )
+    };
+    let e = EnvBatch::new(Plan::build(crashed(&[0, 1])).unwrap(), 2, false, true, 1);
+    let msg = e.err().unwrap().to_string();
+    assert!(
+        msg.contains("channel.crashes") && msg.contains("t = 0"),
+        "{msg}"
+    );
+    assert!(EnvBatch::new(Plan::build(crashed(&[1])).unwrap(), 2, false, true, 1).is_ok());
+}

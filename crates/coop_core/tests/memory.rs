@@ -3,7 +3,7 @@
 
 use coop_core::error::CoreError;
 use coop_core::scenario::{Channel, Plan};
-use coop_core::sim::memory::estimate;
+use coop_core::sim::memory::{check_batch, estimate};
 use coop_core::sim::{Session, Silent};
 use coop_core::workloads::{Workload, scenario};
 
@@ -61,4 +61,29 @@ fn the_estimate_matches_what_a_run_holds() {
             w.name()
         );
     }
+}
+
+/// A step API's batch that records nothing is charged for its copies' agents, messages and
+/// plants, not for a recording it never holds; one that records is charged for every copy's
+/// (`memory::check_batch`, under `execution.max_memory_bytes`).
+#[test]
+fn a_batch_that_records_nothing_is_not_charged_for_a_recording() {
+    let mut s = scenario(Workload::Consensus, 100, false, 1);
+    s.duration_s = 100.0;
+    s.record.every = 1;
+    s.record.channels = Channel::ALL.to_vec();
+    let est = estimate(&Plan::build(s.clone()).unwrap());
+    let rec = est.parts.iter().find(|(p, _)| *p == "recording").unwrap().1;
+    let total = est.total();
+    let copies = 100u64;
+    // Room for one run and a hundred copies without their recordings, not for a hundred with.
+    let cap = 2 * (total + total / 10 + (64 << 20));
+    assert!(copies * (total - rec + (64 << 10)) * 11 / 10 + (64 << 20) < cap);
+    assert!(copies * total > cap);
+    s.execution.max_memory_bytes = Some(cap);
+    let plan = Plan::build(s).unwrap();
+    check_batch(&plan, copies, false).unwrap();
+    let e = check_batch(&plan, copies, true).unwrap_err();
+    assert_eq!(e.field, "num_envs", "{e}");
+    assert!(e.reason.contains("max_memory_bytes"), "{e}");
 }

@@ -3,8 +3,9 @@
 //! The arrays are overwritten by the next `step` or `reset`; `coop.Env` documents it.
 //!
 //! The core writes into Rust-owned buffers ([`Out`]); they are copied into the arrays by raw
-//! pointer after checking that no input of the call lies in them (an output array passed back
-//! as an input is refused by name instead of being read while it is written) — no reference to
+//! pointer, after checking — before the call steps anything — that no input of the call lies
+//! in them (an output array passed back as an input is refused by name, and the refused call
+//! changes nothing) — no reference to
 //! their memory is made, so nothing Python wrote into them is read. The whole call holds the
 //! GIL.
 
@@ -46,34 +47,42 @@ pub fn span<T>(v: &[T]) -> (usize, usize) {
     (lo, lo + std::mem::size_of_val(v))
 }
 
-/// Copies `from` into the array `name`, refusing an array whose memory overlaps one of this
-/// call's inputs (`inputs`, address ranges) or that was made non-contiguous or resized.
-fn put<T: numpy::Element + Copy>(
+/// Refuses the array `name` if it no longer holds `len` C-contiguous elements or if its memory
+/// overlaps one of this call's inputs (`inputs`, address ranges). Every array is checked before
+/// the call steps anything, so a refused call changes nothing.
+fn check<T: numpy::Element>(
     py: Python<'_>,
     name: &str,
     to: &Py<PyArrayDyn<T>>,
-    from: &[T],
+    len: usize,
     inputs: &[(usize, usize)],
 ) -> PyResult<()> {
     let a = to.bind(py);
-    if !a.is_c_contiguous() || a.len() != from.len() {
+    if !a.is_c_contiguous() || a.len() != len {
         return Err(PyValueError::new_err(format!(
             "{name}: the output array was reshaped or made non-contiguous"
         )));
     }
-    let ptr = a.data();
-    let (lo, hi) = (ptr as usize, ptr as usize + std::mem::size_of_val(from));
+    let lo = a.data() as usize;
+    let hi = lo + len * std::mem::size_of::<T>();
     if inputs.iter().any(|&(ilo, ihi)| ilo < hi && lo < ihi) {
         return Err(PyValueError::new_err(format!(
             "{name}: this output array of the environment (copy=False) is also an input of this call: pass a copy"
         )));
     }
-    // SAFETY: the array is C-contiguous with `from.len()` elements of T (checked), its memory
-    // overlaps none of this call's inputs (checked), and the GIL is held, so no Python code
-    // reads or resizes it meanwhile. No reference to its memory is made: what Python wrote
-    // into it (even an invalid bool) is never read.
-    unsafe { std::ptr::copy_nonoverlapping(from.as_ptr(), ptr, from.len()) };
     Ok(())
+}
+
+/// Copies `from` into the array `to`, which [`check`] accepted for `from.len()` elements in
+/// this call.
+fn put<T: numpy::Element + Copy>(py: Python<'_>, to: &Py<PyArrayDyn<T>>, from: &[T]) {
+    let a = to.bind(py);
+    debug_assert!(a.is_c_contiguous() && a.len() == from.len());
+    // SAFETY: the array is C-contiguous with `from.len()` elements of T and overlaps none of
+    // this call's inputs (checked before the step), and the GIL has been held since, so no
+    // Python code read, resized or reshaped it meanwhile. No reference to its memory is made:
+    // what Python wrote into it (even an invalid bool) is never read.
+    unsafe { std::ptr::copy_nonoverlapping(from.as_ptr(), a.data(), from.len()) };
 }
 
 impl Reused {
@@ -142,6 +151,17 @@ impl Reused {
             .scratch
             .lock()
             .map_err(|_| PyValueError::new_err("the environment failed in an earlier call"))?;
+        let (bn, b) = (out.0.alive.len(), out.0.step.len());
+        check(py, "sensors", &self.sensors, out.0.sensors.len(), inputs)?;
+        check(py, "inbox", &self.inbox, out.0.inbox.len(), inputs)?;
+        check(py, "inbox_mask", &self.mask, out.0.inbox_mask.len(), inputs)?;
+        check(py, "alive", &self.alive, bn, inputs)?;
+        check(py, "truncated", &self.truncated, b, inputs)?;
+        check(py, "reset", &self.reset, b, inputs)?;
+        check(py, "terminated", &self.terminated, bn, inputs)?;
+        check(py, "t_s", &self.t_s, b, inputs)?;
+        check(py, "step", &self.step, b, inputs)?;
+        check(py, "rewards", &self.rewards, bn, inputs)?;
         crate::errors::guard(|| {
             let (o, i) = out.views();
             f(o, i)
@@ -149,17 +169,16 @@ impl Reused {
         .map_err(|e| e.into_pyerr(py))?;
         let (terminated, t_s, step) = out.derived(dt_s);
         let o = &out.0;
-        put(py, "sensors", &self.sensors, &o.sensors, inputs)?;
-        put(py, "inbox", &self.inbox, &o.inbox, inputs)?;
-        put(py, "inbox_mask", &self.mask, &o.inbox_mask, inputs)?;
-        put(py, "alive", &self.alive, &o.alive, inputs)?;
-        put(py, "truncated", &self.truncated, &o.truncated, inputs)?;
-        put(py, "reset", &self.reset, &o.reset, inputs)?;
-        put(py, "terminated", &self.terminated, &terminated, inputs)?;
-        put(py, "t_s", &self.t_s, &t_s, inputs)?;
-        put(py, "step", &self.step, &step, inputs)?;
-        let zero = vec![0.0; terminated.len()];
-        put(py, "rewards", &self.rewards, &zero, inputs)?;
+        put(py, &self.sensors, &o.sensors);
+        put(py, &self.inbox, &o.inbox);
+        put(py, &self.mask, &o.inbox_mask);
+        put(py, &self.alive, &o.alive);
+        put(py, &self.truncated, &o.truncated);
+        put(py, &self.reset, &o.reset);
+        put(py, &self.terminated, &terminated);
+        put(py, &self.t_s, &t_s);
+        put(py, &self.step, &step);
+        put(py, &self.rewards, &vec![0.0; bn]);
         Ok(if with_step {
             self.step_tuple.bind(py).clone()
         } else {

@@ -142,25 +142,55 @@ fn copy_plant_bytes(plan: &Plan) -> u64 {
 }
 
 /// Refuses a batch of `copies` copies of `plan` ([`crate::sim::env::EnvBatch`]) that would not
-/// fit in what the machine has available, naming `num_envs`.
-pub fn check_batch(plan: &Plan, copies: u64) -> Result<(), ScenarioError> {
-    let per_copy = estimate(plan).total() + copy_plant_bytes(plan);
-    let all = per_copy.saturating_mul(copies);
-    let need = all.saturating_add(all / 10).saturating_add(64 << 20);
-    if need <= SMALL_RUN {
-        return Ok(());
-    }
-    match available_bytes() {
-        Some(limit) if need > limit => Err(ScenarioError::new(
+/// fit — in `execution.max_memory_bytes` if set (the whole batch), and in what the machine has
+/// available — naming `num_envs`. A copy that records nothing (`record = false`) holds no
+/// recording: its estimate leaves that part out.
+pub fn check_batch(plan: &Plan, copies: u64, record: bool) -> Result<(), ScenarioError> {
+    let est = estimate(plan);
+    let recording = if record {
+        0
+    } else {
+        est.parts
+            .iter()
+            .filter(|(name, _)| *name == "recording")
+            .map(|(_, b)| b)
+            .sum()
+    };
+    let per_copy = est.total() - recording + copy_plant_bytes(plan);
+    let need = with_margin(per_copy.saturating_mul(copies));
+    match limit(plan, need) {
+        Some((limit, whose)) if need > limit => Err(ScenarioError::new(
             "num_envs",
             format!(
-                "{copies} copies need ≈ {:.2} GiB ({:.1} KiB each), more than the {:.2} GiB this machine has available",
+                "{copies} copies need ≈ {:.2} GiB ({:.1} KiB each), more than the {:.2} GiB {whose}",
                 gib(need),
                 per_copy as f64 / 1024.0,
                 gib(limit),
             ),
         )),
         _ => Ok(()),
+    }
+}
+
+/// What a run of `bytes` needs with a margin of 10 % and 64 MiB for everything else.
+fn with_margin(bytes: u64) -> u64 {
+    bytes.saturating_add(bytes / 10).saturating_add(64 << 20)
+}
+
+/// The limit a run needing `need` bytes must fit in, and whose it is: the lower of
+/// `execution.max_memory_bytes` and what the machine has available; `None` when there is none
+/// to check (small runs without a cap need no look at the machine: a batch builds thousands
+/// of small plans).
+fn limit(plan: &Plan, need: u64) -> Option<(u64, &'static str)> {
+    let cap = plan.spec.execution.max_memory_bytes;
+    if cap.is_none() && need <= SMALL_RUN {
+        return None;
+    }
+    match (cap, available_bytes()) {
+        (Some(c), Some(m)) if c <= m => Some((c, "execution.max_memory_bytes")),
+        (Some(c), None) => Some((c, "execution.max_memory_bytes")),
+        (_, Some(m)) => Some((m, "this machine has available")),
+        (None, None) => None,
     }
 }
 
@@ -171,19 +201,9 @@ const SMALL_RUN: u64 = 512 << 20;
 /// machine has available (with a margin of 10 % and 64 MiB for everything else).
 pub fn check(plan: &Plan) -> Result<(), ScenarioError> {
     let est = estimate(plan);
-    let need = est.total() + est.total() / 10 + (64 << 20);
-    let cap = plan.spec.execution.max_memory_bytes;
-    // Small runs fit anywhere coop runs: do not read the system's files for them (a batch
-    // builds thousands of small plans).
-    if cap.is_none() && need <= SMALL_RUN {
+    let need = with_margin(est.total());
+    let Some((limit, whose)) = limit(plan, need) else {
         return Ok(());
-    }
-    let machine = available_bytes();
-    let (limit, whose) = match (cap, machine) {
-        (Some(c), Some(m)) if c <= m => (c, "execution.max_memory_bytes"),
-        (Some(c), None) => (c, "execution.max_memory_bytes"),
-        (_, Some(m)) => (m, "this machine has available"),
-        (None, None) => return Ok(()),
     };
     if need <= limit {
         return Ok(());

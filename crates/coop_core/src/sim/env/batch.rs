@@ -216,8 +216,25 @@ impl EnvBatch {
                 reason: "needs at least one copy".into(),
             });
         }
+        // A copy whose robots have all crashed has ended, and autoreset starts its next
+        // episode: with every robot crashed at t = 0 that would be every step, forever.
+        let mut down_at_start = vec![false; plan.n()];
+        for c in &plan.spec.channel.crashes {
+            if c.t_s <= 0.0 {
+                if let Some(d) = down_at_start.get_mut(c.robot as usize) {
+                    *d = true;
+                }
+            }
+        }
+        if down_at_start.iter().all(|&d| d) {
+            return Err(CoreError::Env {
+                field: "channel.crashes".into(),
+                reason: "every robot crashes at t = 0: an episode would end before its first step"
+                    .into(),
+            });
+        }
         debug_assert!(external.message_width <= MAX_MESSAGE_WIDTH);
-        crate::sim::memory::check_batch(&plan, copies as u64)?;
+        crate::sim::memory::check_batch(&plan, copies as u64, record)?;
         let n = plan.n();
         let dof = plan.arms.as_ref().map_or(0, |a| {
             a.robots.iter().map(|m| m.arm.dof()).max().unwrap_or(0)
@@ -345,31 +362,22 @@ impl EnvBatch {
                 .map(|b| self.copies.get(b).map_or(0, |c| c.episode + 1))
                 .collect(),
         };
+        let which: Vec<(usize, u64)> = next.into_iter().enumerate().collect();
         self.copies.clear();
-        self.copies.reserve_exact(self.num_copies);
-        for (b, &episode) in next.iter().enumerate() {
-            let copy = self.build_copy(b, episode)?;
-            self.copies.push(copy);
-        }
+        self.copies = self.build_copies(&which)?;
         let all = vec![true; self.num_copies];
         self.for_each(None, obs, info, &all)
     }
 
-    fn build_copy(&self, b: usize, episode: u64) -> Result<Episode, CoreError> {
-        let mut plan = self.plan.clone();
-        let seed = copy_seed(self.base_seed, b as u64, episode);
-        plan.spec.seed = seed;
-        let notes = Notes::default();
-        Ok(Episode {
-            seed,
-            final_obs: None,
-            run: build(&plan, self.record, &notes)?,
-            episode,
-            notes,
-            over: false,
-            taken: false,
-            all_crashed: false,
-        })
+    /// The episodes `(copy, episode)` of `which`, in its order, built on the batch's threads
+    /// (each depends on its copy and episode only: the same bits serially or in parallel).
+    fn build_copies(&self, which: &[(usize, u64)]) -> Result<Vec<Episode>, CoreError> {
+        let (plan, base_seed, record) = (&self.plan, self.base_seed, self.record);
+        let one = |&(b, episode): &(usize, u64)| build_copy(plan, base_seed, record, b, episode);
+        match &self.pool {
+            Some(pool) if which.len() > 1 => pool.install(|| which.par_iter().map(one).collect()),
+            _ => which.iter().map(one).collect(),
+        }
     }
 
     /// Refuses actions that are not finite or not shaped for the batch, before any copy moves.
@@ -437,6 +445,7 @@ impl EnvBatch {
             });
         }
         let mut fresh = vec![false; self.num_copies];
+        let mut rebuild = Vec::new();
         for (b, f) in fresh.iter_mut().enumerate() {
             let c = &self.copies[b];
             let ended = c.run.k() == c.run.last() || c.all_crashed;
@@ -455,10 +464,12 @@ impl EnvBatch {
                         ),
                     });
                 }
-                let episode = c.episode + 1;
-                self.copies[b] = self.build_copy(b, episode)?;
+                rebuild.push((b, c.episode + 1));
                 *f = true;
             }
+        }
+        for (&(b, _), copy) in rebuild.iter().zip(self.build_copies(&rebuild)?) {
+            self.copies[b] = copy;
         }
         self.for_each(Some(act), obs, info, &fresh)
     }
@@ -628,4 +639,28 @@ impl EnvBatch {
         out.warnings.append(&mut notes);
         Ok(out)
     }
+}
+
+/// Episode `episode` of copy `b`: the plan under the copy's seed ([`copy_seed`]).
+fn build_copy(
+    plan: &Plan,
+    base_seed: u64,
+    record: bool,
+    b: usize,
+    episode: u64,
+) -> Result<Episode, CoreError> {
+    let mut plan = plan.clone();
+    let seed = copy_seed(base_seed, b as u64, episode);
+    plan.spec.seed = seed;
+    let notes = Notes::default();
+    Ok(Episode {
+        seed,
+        final_obs: None,
+        run: build(&plan, record, &notes)?,
+        episode,
+        notes,
+        over: false,
+        taken: false,
+        all_crashed: false,
+    })
 }
