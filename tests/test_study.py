@@ -36,9 +36,10 @@ def test_runs_are_derived_in_a_documented_order_with_stable_keys():
         {NOISE: 0.0, DROP: 0.0, "seed": 1}, {NOISE: 0.0, DROP: 0.0, "seed": 2}, {NOISE: 0.0, DROP: 0.3, "seed": 1}]
     assert st.runs[7].params == {NOISE: 0.02, DROP: 0.3, "seed": 2}
     assert [r.name for r in st.runs[:2]] == ["s-0000", "s-0001"]
-    # The key is the parameters' hash: the same in another study, whatever the order of the axes.
+    # The key is the hash of the parameters and the scenario: the same in another study,
+    # whatever the order of the axes.
     other = coop.Study(base(), {DROP: [0.3], NOISE: [0.02]}, seeds=[2])
-    assert other.runs[0].key == st.runs[7].key == run_key({"seed": 2, DROP: 0.3, NOISE: 0.02})
+    assert other.runs[0].key == st.runs[7].key == run_key({"seed": 2, DROP: 0.3, NOISE: 0.02}, st.runs[7].scenario)
     # Each run's scenario carries its parameters.
     s7 = st.runs[7].scenario
     assert (s7["noise"]["velocity_std_m_s"], s7["channel"]["drop_prob"], s7["seed"]) == (0.02, 0.3, 2)
@@ -64,6 +65,10 @@ def test_zipped_axes_and_builders():
     ({"axes": {"seed": [1]}, "seeds": 2}, "seeds"),
     ({"axes": {}, "seeds": 0}, "seeds"),
     ({"axes": {}, "seeds": [1, 1]}, "seeds"),
+    ({"axes": {}, "seeds": 1.5}, "seeds"),
+    ({"axes": {}, "seeds": "3"}, "seeds"),
+    ({"axes": {}, "seeds": [1, 2.5]}, "seeds[1]"),
+    ({"axes": {}, "seeds": [-1]}, "seeds[0]"),
 ])
 def test_bad_studies_are_refused_before_anything_runs(kw, field):
     with pytest.raises(coop.ScenarioError) as e:
@@ -256,3 +261,169 @@ def test_the_reproductions_study_files_derive_their_runs(root):
     assert [c["robot"] for c in last.scenario["channel"]["crashes"]] == [0, 3]
     assert last.scenario["channel"]["crashes"][1]["t_s"] == 62.0 + 1.3
     assert last.scenario["duration_s"] == franchi.scenario(6).validate()["duration_s"] + faults.EXTRA_S
+
+
+def test_seeds_take_numpy_counts_and_arrays():
+    assert [r.params["seed"] for r in coop.Study(base(), {}, seeds=np.int64(3)).runs] == [1, 2, 3]
+    assert [r.params["seed"] for r in coop.Study(base(), {}, seeds=np.arange(4, 6)).runs] == [4, 5]
+    assert all(type(r.params["seed"]) is int for r in coop.Study(base(), {}, seeds=np.arange(4, 6)).runs)
+
+
+def test_a_changed_base_or_metrics_runs_again_when_resumed(tmp_path):
+    """The key is what a run computes: a resumed directory does not return the rows of a base
+    scenario (or a metrics function) the study no longer has."""
+    out = tmp_path / "study"
+    first = coop.Study(base(), {}, seeds=2).run(out=out)
+    assert [r.status for r in first.rows] == ["ok", "ok"]
+    assert [r.status for r in coop.Study(base(), {}, seeds=2).run(out=out).rows] == ["cached", "cached"]
+    longer = base().replace(duration_s=base().validate()["duration_s"] + 1.0)
+    again = coop.Study(longer, {}, seeds=2).run(out=out)
+    assert [r.status for r in again.rows] == ["ok", "ok"]
+    assert again.table()["duration_s"][0] > first.table()["duration_s"][0]
+    with_metrics = coop.Study(base(), {}, seeds=2, metrics=peak_speed).run(out=out)
+    assert [r.status for r in with_metrics.rows] == ["ok", "ok"] and "peak_speed_m_s" in with_metrics.table()
+    # The same function by reference or by name is the same run.
+    by_name = coop.Study(base(), {}, seeds=2, metrics="test_study:peak_speed")
+    assert [r.key for r in by_name.runs] == [r.key for r in with_metrics.runs]
+
+
+def numpy_metrics(res) -> dict:
+    return {"alive_np": res.robots.alive[-1].sum(), "flag": np.bool_(True), "vec": np.zeros(2),
+            "nan": np.float64("nan")}
+
+
+def test_numpy_metrics_are_plain_numbers_and_a_value_json_cannot_hold_fails_its_run(tmp_path):
+    st = coop.Study(base(), {}, seeds=1, metrics=numpy_metrics).run(out=tmp_path / "np")
+    assert not st.failures
+    s = st.rows[0].summary
+    assert (s["alive_np"], s["flag"], s["vec"]) == (6, True, [0.0, 0.0]) and type(s["alive_np"]) is int
+    row = json.loads(next((tmp_path / "np" / "runs").glob("*.json")).read_text())
+    assert row["alive_np"] == 6 and row["nan"] is None
+    bad = coop.Study(base(), {}, seeds=2, metrics=lambda res: {"ok": 1.0, "obj": object()}).run(out=tmp_path / "bad")
+    assert len(bad.failures) == 2 and "metrics['obj']" in bad.failures[0].error
+
+
+def test_numpy_axes_are_written_to_the_definition(tmp_path):
+    st = coop.Study(base(), {"seed": np.arange(1, 3), NOISE: np.array([0.0, 0.01])}).run(out=tmp_path / "s")
+    d = json.loads((tmp_path / "s" / "study.json").read_text())
+    assert d["axes"] == {"seed": [1, 2], NOISE: [0.0, 0.01]} and len(d["runs"]) == len(st.runs) == 4
+
+
+def test_keep_results_on_a_directory_without_them_runs_again(tmp_path):
+    out = tmp_path / "study"
+    coop.Study(base(), {}, seeds=2).run(out=out)
+    kept = coop.Study(base(), {}, seeds=2).run(out=out, keep_results=True)
+    assert [r.status for r in kept.rows] == ["ok", "ok"]
+    assert np.array_equal(kept.result(0).payload.pose, coop.run(kept.runs[0].scenario).payload.pose)
+    # With the results saved, the cached rows bring theirs.
+    coop.Study(base(), {}, seeds=2).run(out=out, save_results=True)
+    cached = coop.Study(base(), {}, seeds=2).run(out=out, keep_results=True)
+    assert [r.status for r in cached.rows] == ["cached", "cached"] and cached.rows[1].result is not None
+    assert np.array_equal(cached.result(1).payload.pose, coop.run(cached.runs[1].scenario).payload.pose)
+
+
+def two_args(n: int = 6, sigma: float = 0.0):
+    return franchi.scenario(n, sigma)
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # franchi with n = 0, before its IndexError
+def test_builder_errors_name_the_run_or_the_argument():
+    with pytest.raises(coop.ScenarioError, match=r"runs\[0\] \{'n': 0\}: the builder failed: IndexError"):
+        coop.Study(franchi.scenario, {"n": [0]})
+    with pytest.raises(coop.ScenarioError) as e:
+        coop.Study(two_args, {"sgima": [0.0]})
+    assert e.value.field == "axes.sgima" and "n, sigma" in e.value.reason
+    with pytest.raises(coop.ScenarioError) as e:
+        coop.Study(two_args, {"sigma": [0.0]}, fixed={"mode": "ideal"})
+    assert e.value.field == "fixed.mode"
+    with pytest.raises(coop.ScenarioError) as e:
+        coop.Study(two_args, {"sigma": [0.0]}, seeds=2)
+    assert e.value.field == "seeds" and "'seed'" in e.value.reason
+    # A builder with **kwargs takes any name: its failure says where the unknown one went.
+    with pytest.raises(coop.ScenarioError, match=r"'sgima' not among its named arguments .*\*\*overrides"):
+        coop.Study(franchi.scenario, {"sgima": [0.01]})
+
+
+def test_metrics_that_cannot_travel_are_refused_before_anything_runs():
+    execute.check_sendable(peak_speed, "processes", None)
+    execute.check_sendable(lambda res: {}, "threads", None)
+    with pytest.raises(coop.ScenarioError, match="metrics: cannot be sent"):
+        execute.check_sendable(lambda res: {}, "processes", None)
+    with pytest.raises(coop.ScenarioError, match="metrics: cannot be sent"):
+        coop.Study(base(), {}, metrics=lambda res: {"x": 1}).run("processes", workers=1)
+    assert coop.Study(base(), {}, metrics=lambda res: {"x": 1}).run("threads", workers=1).rows[0].summary["x"] == 1
+
+
+def test_figure_tables_are_checked_before_the_runs(tmp_path):
+    (tmp_path / "base.toml").write_text(base().to_toml())
+    f = tmp_path / "s.toml"
+    head = 'base = "base.toml"\nseeds = 2\n[[figures]]\nfile = "a.png"\nx = "seed"\ny = "m_rel_err"\n'
+    for text, field in (("targets = 3\n", "study.figures[0].targets"),
+                        ('targets = { m_rel_err = "high" }\n', "study.figures[0].targets.m_rel_err"),
+                        ("targets = { z_C_err_m = 0.1 }\n", "study.figures[0].targets.z_C_err_m"),
+                        ('logy = "no"\n', "study.figures[0].logy"),
+                        ("title = 3\n", "study.figures[0].title")):
+        f.write_text(head + text)
+        with pytest.raises(coop.ScenarioError) as e:
+            coop.load_study(f)
+        assert e.value.field == field, text
+    f.write_text(head + "logy = false\ntargets = { m_rel_err = 0.02 }\n")
+    assert coop.load_study(f).figures[0]["targets"] == {"m_rel_err": 0.02}
+
+
+def test_a_typo_in_a_figure_is_named_and_the_runs_are_kept(tmp_path, capsys):
+    """A figure's metric is checked against the table (the union of every run's columns: runs
+    along an algorithm or a mode axis report different metrics), so after the runs: they are
+    kept in the directory, and the report comes first."""
+    from coop.cli import main
+
+    (tmp_path / "base.toml").write_text(base().to_toml())
+    f = tmp_path / "s.toml"
+    f.write_text('base = "base.toml"\nseeds = 3\n[[figures]]\nfile = "a.png"\nx = "seed"\ny = "m_rel_er"\n')
+    out = tmp_path / "out"
+    assert main(["study", str(f), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "study.figures[0].y" in err and "'m_rel_er'" in err
+    assert len(list((out / "runs").glob("*.json"))) == 3  # every run kept: fix the figure and resume
+
+
+def test_a_figure_that_fails_comes_after_the_report(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("pyarrow")
+    from coop.cli import main
+    from coop.study import figures
+
+    def broken(*a, **kw):
+        raise ValueError("cannot draw")
+
+    monkeypatch.setattr(figures, "metric_vs_axis", broken)
+    (tmp_path / "base.toml").write_text(base().to_toml())
+    f = tmp_path / "s.toml"
+    f.write_text('base = "base.toml"\nseeds = 2\n[[figures]]\nfile = "a.png"\nx = "seed"\ny = "m_rel_err"\n')
+    assert main(["study", str(f), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    got = capsys.readouterr()
+    rep = json.loads(got.out)
+    assert (rep["runs"], rep["failed"]) == (2, 0) and "cannot draw" in rep["figure_error"]
+    assert "cannot draw" in got.err
+
+
+def test_the_cli_refuses_bad_seeds_and_builder_arguments_with_status_2(tmp_path, capsys):
+    from coop.cli import main
+
+    (tmp_path / "base.toml").write_text(base().to_toml())
+    f = tmp_path / "s.toml"
+    for text, field in (('base = "base.toml"\nseeds = 1.5\n', "seeds"),
+                        ('base = "base.toml"\nseeds = [1, "2"]\n', "seeds[1]"),
+                        ('builder = "test_study:two_args"\n[axes]\nsgima = [0.0]\n', "axes.sgima")):
+        f.write_text(text)
+        assert main(["study", str(f), "--out", str(tmp_path / "out")]) == 2
+        assert field in capsys.readouterr().err, text
+
+
+def test_a_panel_no_run_has_a_value_for_is_drawn_empty_and_says_so():
+    from coop.study.figures import metric_vs_axis
+
+    t = pd.DataFrame({"x": [0, 0, 1, 1], "status": ["ok"] * 4, "m": [float("nan")] * 4, "v": [1.0, 2.0, 3.0, 4.0]})
+    fig = metric_vs_axis(t, "x", ["m", "v"], targets={"m": 0.1})
+    assert fig.axes[0].get_yscale() == "linear" and fig.axes[1].get_yscale() == "log"
+    assert "no run has a value" in [x.get_text() for x in fig.axes[0].texts]
+    fig.savefig(__import__("io").BytesIO())

@@ -290,11 +290,6 @@ def main(argv: list[str] | None = None) -> int:
     except MemoryError as e:
         print(f"error: out of memory: {_one_line(e)}", file=sys.stderr)
         return 2
-    except (ValueError, ImportError) as e:
-        if args.cmd != "study":
-            raise
-        print(f"error: {_one_line(e)}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -12,10 +12,13 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
+import pickle
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
+
+from ..errors import ScenarioError
 
 #: Executor names ``Study.run`` takes besides an object.
 NAMES = ("serial", "threads", "processes", "dask")
@@ -37,12 +40,49 @@ def run_one(scenario: dict, keep: bool, metrics: Callable[[Any], dict] | None = 
             extra = metrics(res)
             if not isinstance(extra, dict) or not all(isinstance(k, str) for k in extra):
                 raise TypeError(f"metrics must return a dict of names to values, got {type(extra).__name__}")
-            summary.update(extra)
+            summary.update(_plain(extra))
         return {"ok": True, "summary": summary, "wall_s": time.perf_counter() - t0,
                 "result": res if keep else None, "error": None}
     except Exception as e:  # noqa: BLE001 — reported with the run's parameters, the rest go on
         return {"ok": False, "summary": {}, "wall_s": time.perf_counter() - t0, "result": None,
                 "error": f"{type(e).__name__}: {e}"}
+
+
+def _plain(extra: dict[str, Any]) -> dict[str, Any]:
+    """The metrics' values as plain Python (numpy numbers as numbers, arrays as lists), which
+    the row's JSON and the table need; a value that cannot be one fails this run, named by its
+    key, instead of the study's write of the row."""
+    from .spec import _canonical
+
+    out = {}
+    for k, v in extra.items():
+        try:
+            out[k] = _canonical(v, finite=False, what="a metric")
+        except TypeError as e:
+            raise TypeError(f"metrics[{k!r}]: {e}") from None
+    return out
+
+
+def check_sendable(metrics: Callable[..., Any], executor: Any, scheduler: str | None) -> None:
+    """Refuses, before anything runs, a metrics function that cannot travel to the workers (a
+    lambda, a function defined inside another) — otherwise every run fails alone with a
+    PicklingError. Serial and threads run it here; Dask sends it with cloudpickle."""
+    if scheduler is None and (executor in (None, "serial", "threads") or isinstance(executor, cf.ThreadPoolExecutor)):
+        return
+    dumps: Callable[[Any], bytes] = pickle.dumps
+    if scheduler is not None or executor == "dask" or _is_dask_client(executor):
+        try:
+            import cloudpickle  # type: ignore[import-untyped]
+
+            dumps = cloudpickle.dumps
+        except ImportError:
+            pass
+    try:
+        dumps(metrics)
+    except Exception as e:  # noqa: BLE001 — PicklingError, AttributeError ("Can't pickle local object"), …
+        raise ScenarioError("metrics", f"cannot be sent to the workers of executor {executor!r} "
+                            f"({type(e).__name__}: {e}): give a module-level function or 'module:function', "
+                            "or run with executor='serial' or 'threads'") from None
 
 
 class _Serial:
@@ -63,7 +103,7 @@ def _workers(workers: int | None) -> int:
     if workers is None:
         return os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers: must be a whole number ≥ 1, got {workers!r}")
+        raise ScenarioError("workers", f"must be a whole number ≥ 1, got {workers!r}")
     return workers
 
 
@@ -89,7 +129,7 @@ def executor_for(executor: Any, workers: int | None, scheduler: str | None) -> I
     (``"threads"``, ``"processes"``, ``"dask"``), left running when the caller passed one."""
     if scheduler is not None:
         if executor not in (None, "dask"):
-            raise ValueError("scheduler: applies to executor='dask' only")
+            raise ScenarioError("scheduler", "applies to executor='dask' only")
         try:
             from distributed import Client
         except ImportError:
@@ -120,15 +160,15 @@ def executor_for(executor: Any, workers: int | None, scheduler: str | None) -> I
             if cluster is not None:
                 cluster.close()
     elif isinstance(executor, str):
-        raise ValueError(f"executor: must be one of {', '.join(NAMES)}, a Dask client or an object with "
-                         f"submit(), got {executor!r}")
+        raise ScenarioError("executor", f"must be one of {', '.join(NAMES)}, a Dask client or an object with "
+                            f"submit(), got {executor!r}")
     elif hasattr(executor, "submit"):
         if workers is not None:
-            raise ValueError("workers: applies to a named executor only; yours decides its own parallelism")
+            raise ScenarioError("workers", "applies to a named executor only; yours decides its own parallelism")
         yield executor
     else:
-        raise ValueError(f"executor: must be one of {', '.join(NAMES)}, a Dask client or an object with "
-                         f"submit(), got {type(executor).__name__}")
+        raise ScenarioError("executor", f"must be one of {', '.join(NAMES)}, a Dask client or an object with "
+                            f"submit(), got {type(executor).__name__}")
 
 
 def submit(ex: Any, fn: Callable[..., Any], *args: Any) -> Any:

@@ -1,7 +1,7 @@
 """The figure a study needs: a metric against one axis, the spread over seeds as the median and
 the interquartile band, one line per value of another axis. One style for every study figure:
-log scale where a metric spans decades, exact zeros drawn at a floor and said so, failed runs
-counted in the legend rather than silently dropped."""
+log scale where a metric spans decades, exact zeros drawn at a floor and said so, runs without
+a value counted in the legend and failed runs in the title rather than silently dropped."""
 
 from __future__ import annotations
 
@@ -35,9 +35,10 @@ def metric_vs_axis(table: Any, x: str, y: str | Sequence[str], by: str | None = 
                    targets: dict[str, float] | None = None) -> Any:
     """One panel per metric in ``y``: its median over the other axes' runs (seeds) against axis
     ``x``, with the interquartile band, one line per value of axis ``by``. ``table`` is
-    :meth:`coop.Study.table` (or the DataFrame read from its ``table.parquet``); failed runs
-    (``status != "ok"``) and NaN metrics are left out and counted in the legend. ``targets``:
-    a dashed line per metric. Saved to ``path`` if given; returns the figure."""
+    :meth:`coop.Study.table` (or the DataFrame read from its ``table.parquet``); NaN metrics
+    are left out and counted in the legend, failed runs (``status != "ok"``) left out and
+    counted in the title. A panel whose metric no run has is drawn empty, linear, and says so.
+    ``targets``: a dashed line per metric. Saved to ``path`` if given; returns the figure."""
     plt = _mpl()
     ys = [y] if isinstance(y, str) else list(y)
     for col in [x, *ys, *([by] if by else [])]:
@@ -51,6 +52,13 @@ def metric_vs_axis(table: Any, x: str, y: str | Sequence[str], by: str | None = 
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.6 * rows), squeeze=False)
     for ax, metric in zip(axes.flat, ys):
         floored = False
+        # No finite value anywhere (an estimate no run validated): matplotlib cannot log-scale
+        # an axis without data, and an empty panel should say why it is empty.
+        values = ok[metric].to_numpy(dtype=float, na_value=np.nan) if len(ok) else np.array([])
+        nothing = not np.isfinite(values).any()
+        if nothing:
+            ax.text(0.5, 0.5, "no run has a value", transform=ax.transAxes, ha="center", va="center",
+                    fontsize=9, color="0.4")
         for j, (val, g) in enumerate(groups):
             xs = sorted(g[x].unique())
             stats = [spread(g[g[x] == xv][metric].to_numpy()) for xv in xs]
@@ -58,7 +66,7 @@ def metric_vs_axis(table: Any, x: str, y: str | Sequence[str], by: str | None = 
             lo = np.array([s[1] for s in stats])
             hi = np.array([s[2] for s in stats])
             left_out = sum(s[3] for s in stats)
-            if logy:
+            if logy and not nothing:
                 floored |= bool(np.any(med[np.isfinite(med)] <= 0) or np.any(lo[np.isfinite(lo)] <= 0))
                 med, lo, hi = (np.maximum(a, FLOOR) for a in (med, lo, hi))
             label = "all runs" if val is None else f"{by} = {val:g}" if isinstance(val, float) else f"{by} = {val}"
@@ -69,7 +77,7 @@ def metric_vs_axis(table: Any, x: str, y: str | Sequence[str], by: str | None = 
             ax.fill_between(xs, lo, hi, color=color, alpha=0.18, lw=0)
         if targets and metric in targets:
             ax.axhline(targets[metric], color="red", ls="--", lw=1.0, label=f"target {targets[metric]:g}")
-        if logy:
+        if logy and not nothing:
             ax.set_yscale("log")
         ax.set_xlabel(x)
         ax.set_title(metric + (f"  (0 drawn at {FLOOR:g})" if floored else ""), fontsize=10)

@@ -113,8 +113,9 @@ def _metrics(ref: Any) -> Any:
 
 
 def _figures(figs: Any, study: Study) -> list[dict[str, Any]]:
-    """The [[figures]] tables, checked against the study's axes (the metrics are checked when
-    the table exists)."""
+    """The [[figures]] tables, checked against the study's axes and for their types before
+    anything runs (the metrics' names are checked against the first run that finishes well:
+    :meth:`Study._check_figures`)."""
     if not isinstance(figs, list):
         raise ScenarioError("study.figures", "must be an array of tables ([[figures]])")
     axes = set(study.axes) | ({"seed"} if study.runs and "seed" in study.runs[0].params else set())
@@ -137,5 +138,19 @@ def _figures(figs: Any, study: Study) -> list[dict[str, Any]]:
         ys = [f["y"]] if isinstance(f["y"], str) else f["y"]
         if not isinstance(ys, list) or not ys or not all(isinstance(y, str) for y in ys):
             raise ScenarioError(f"{at}.y", "must be a metric's name or a list of them")
+        # TOML gives these their types: refused here, not by matplotlib after the runs (and
+        # logy = "no" is not true).
+        if "logy" in f and not isinstance(f["logy"], bool):
+            raise ScenarioError(f"{at}.logy", f"must be true or false, got {f['logy']!r}")
+        if "title" in f and not isinstance(f["title"], str):
+            raise ScenarioError(f"{at}.title", f"must be a string, got {f['title']!r}")
+        targets = f.get("targets", {})
+        if not isinstance(targets, dict):
+            raise ScenarioError(f"{at}.targets", f"must be a table of metric = number, got {targets!r}")
+        for m, v in targets.items():
+            if m not in ys:
+                raise ScenarioError(f"{at}.targets.{m}", f"is not one of the figure's y ({', '.join(ys)})")
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ScenarioError(f"{at}.targets.{m}", f"must be a number, got {v!r}")
         out.append({**f, "y": ys})
     return out

@@ -11,6 +11,8 @@ import os
 import pathlib
 from typing import Any
 
+from ..errors import ScenarioError
+
 ROWS = "runs"
 
 
@@ -29,10 +31,10 @@ class Store:
     def __init__(self, root: str | os.PathLike) -> None:
         self.root = pathlib.Path(root)
         if self.root.exists() and not self.root.is_dir():
-            raise ValueError(f"out: {self.root} exists and is not a directory")
+            raise ScenarioError("out", f"{self.root} exists and is not a directory")
         (self.root / ROWS).mkdir(parents=True, exist_ok=True)
         if not os.access(self.root / ROWS, os.W_OK):
-            raise ValueError(f"out: {self.root} is not writable")
+            raise ScenarioError("out", f"{self.root} is not writable")
 
     def row_path(self, key: str) -> pathlib.Path:
         return self.root / ROWS / f"{key}.json"

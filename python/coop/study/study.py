@@ -11,8 +11,9 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..errors import ScenarioError
 from . import execute
-from .spec import RunSpec, expand, resolve_builder
+from .spec import RunSpec, _canonical, expand, metrics_ref, resolve_builder
 from .store import Store
 
 
@@ -66,7 +67,7 @@ class Study:
                  fixed: Mapping[str, Any] | None = None, metrics: Callable[[Any], dict] | str | None = None,
                  name: str = "study") -> None:
         if not isinstance(name, str) or not name:
-            raise ValueError("name: must be a non-empty string")
+            raise ScenarioError("name", "must be a non-empty string")
         self.name = name
         self.axes = dict(axes or {})
         self.zip = bool(zip)
@@ -74,9 +75,11 @@ class Study:
         if isinstance(metrics, str):
             metrics = resolve_builder(metrics, "metrics")
         if metrics is not None and not callable(metrics):
-            raise ValueError("metrics: must be a function of a Result returning a dict, or 'module:function'")
+            raise ScenarioError("metrics", "must be a function of a Result returning a dict, or 'module:function'")
         self.metrics = metrics
-        self.runs: list[RunSpec] = expand(base, self.axes, self.zip, seeds, self.fixed, name)
+        # In every run's key: another metrics function computes another row.
+        self.metrics_ref = metrics_ref(metrics)
+        self.runs: list[RunSpec] = expand(base, self.axes, self.zip, seeds, self.fixed, name, self.metrics_ref)
         self.rows: list[Row] = []
         #: Figures to draw after the runs (a study file's [[figures]]; see :meth:`draw`).
         self.figures: list[dict[str, Any]] = []
@@ -89,15 +92,19 @@ class Study:
         return f"Study({self.name!r}, runs={len(self.runs)}, axes={list(self.axes)})"
 
     def definition(self) -> dict[str, Any]:
-        return {"name": self.name, "axes": {k: list(v) for k, v in self.axes.items()}, "zip": self.zip,
-                "fixed": self.fixed, "runs": [{"index": r.index, "run": r.key, **r.params} for r in self.runs]}
+        """What ``study.json`` holds, JSON-ready: axes given as numpy arrays or numpy numbers
+        as lists and numbers (the axes' values were checked by :func:`expand`), a ``fixed``
+        argument JSON cannot hold by its repr."""
+        return {"name": self.name, "axes": {k: [_canonical(v) for v in vs] for k, vs in self.axes.items()},
+                "zip": self.zip, "fixed": {str(k): _json_or_repr(v) for k, v in self.fixed.items()},
+                "metrics": self.metrics_ref, "runs": [{"index": r.index, "run": r.key, **r.params} for r in self.runs]}
 
     def stream(self, executor: Any = None, *, workers: int | None = None, scheduler: str | None = None,
                out: str | pathlib.Path | None = None, save_results: bool = False, keep_results: bool = False,
                progress: bool | Callable[[int, int, Row], Any] = False) -> Iterator[Row]:
         """Runs the study and yields each :class:`Row` as its run finishes (see :meth:`run`)."""
         if save_results and out is None:
-            raise ValueError("save_results: needs out= (the directory the results go to)")
+            raise ScenarioError("save_results", "needs out= (the directory the results go to)")
         store = Store(out) if out is not None else None
         self._store = store
         if store is not None:
@@ -106,16 +113,25 @@ class Study:
         todo: list[RunSpec] = []
         done = 0
         for r in self.runs:
-            cached = store.done(r.key, save_results) if store is not None else None
+            # keep_results asks for every run's result: a row finished here without its .npz
+            # (saved in a session without save_results) runs again rather than come back without.
+            cached = store.done(r.key, save_results or keep_results) if store is not None else None
             if cached is None:
                 todo.append(r)
                 continue
             summary = {k: v for k, v in cached.items() if k not in _ROW_KEYS and k not in r.params}
             row = Row(r, "cached", float(cached.get("wall_s") or 0.0), summary)
+            if keep_results:
+                assert store is not None
+                from ..result import load
+
+                row.result = load(store.result_path(r.key))
             done += 1
             report(done, row)
             yield row
         keep = keep_results or save_results
+        if todo and self.metrics is not None:
+            execute.check_sendable(self.metrics, executor, scheduler)
         with execute.executor_for(executor, workers, scheduler) as ex:
             futures: dict[int, tuple[Any, RunSpec]] = {}
             for r in todo:
@@ -151,7 +167,8 @@ class Study:
         the named ones (default: one per core). ``out``: a directory for the rows (one JSON
         each), the table (``table.parquet``) and, with ``save_results``, each run's result
         (``.npz``); runs already finished there are not run again. ``keep_results``: keep each
-        :class:`coop.Result` in memory (``row.result``). A failing run is reported with its
+        :class:`coop.Result` in memory (``row.result``; a run finished in ``out`` comes back with
+        its ``.npz``, or runs again without one). A failing run is reported with its
         parameters (``self.failures``) and the rest go on. Results are bit-identical to
         ``coop.run`` of the same scenario, whatever the executor."""
         rows = list(self.stream(executor, workers=workers, scheduler=scheduler, out=out,
@@ -186,6 +203,8 @@ class Study:
         from .figures import metric_vs_axis
 
         table = self.table()
+        for i, f in enumerate(self.figures):
+            _check_columns(i, f, set(table.columns), "the table's")
         paths = []
         for f in self.figures:
             p = pathlib.Path(out) / f["file"]
@@ -208,6 +227,20 @@ class Study:
 
             return load(self._store.result_path(row.run.key))
         raise ValueError(f"run {i}: its result was not kept; run with keep_results=True or out=… save_results=True")
+
+
+def _check_columns(i: int, figure: dict[str, Any], columns: set[str], whose: str) -> None:
+    for y in figure["y"]:
+        if y not in columns:
+            raise ScenarioError(f"study.figures[{i}].y", f"{y!r} is not a metric of the study "
+                                f"({whose} columns: {', '.join(sorted(map(str, columns)))})")
+
+
+def _json_or_repr(v: Any) -> Any:
+    try:
+        return _canonical(v)
+    except (TypeError, ValueError):
+        return repr(v)
 
 
 def _mpl_close(fig: Any) -> None:
