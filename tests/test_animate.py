@@ -15,16 +15,18 @@ from coop import animate
 from coop.algorithms import TransportPI
 from coop.cli import main
 from coop.paper import berman, el_observer, franchi
+from coop.plot import outline_in_body
 
 SIZE = 320  # px: small frames keep the file quick; the layout scales with the width
 
 
-def _transport(v_des=None, **record) -> coop.Result:
-    """Six robots carry Berman's ring for 3 s, sampled every 0.1 s: 31 samples."""
+def _transport(v_des=None, every=10, **record) -> coop.Result:
+    """Six robots carry Berman's ring for 3 s, sampled every 0.1 s (``every`` steps of 0.01 s):
+    31 samples."""
     sc = berman.scenario(2, duration_s=3.0)
     if v_des is not None:
         sc = sc.replace(algorithm=TransportPI(k=berman.K, v_des_m_s=v_des))
-    return coop.run(sc.replace(record=coop.Record(every=10, **record)))
+    return coop.run(sc.replace(record=coop.Record(every=every, **record)))
 
 
 @pytest.fixture(scope="module")
@@ -103,6 +105,29 @@ def test_default_fps_is_real_time_clipped():
     assert animate.default_fps(np.zeros(1), 1) == animate.FPS_MIN  # a single sample
 
 
+def test_gif_frame_delays_are_the_nearest_centiseconds(tmp_path):
+    """A GIF holds frame delays in centiseconds and Pillow truncates milliseconds to them. A
+    run recorded every 0.2 s has a median interval of 0.19999999999999996 s, so a default rate
+    a hair over 5 fps, which 1000 / fps would have written as 190 ms: every frame's delay is
+    the nearest 10 ms to every · Δt."""
+    r = _transport(every=20)
+    dt = float(np.median(np.diff(r.t)))
+    fps = animate.default_fps(r.t, 1)
+    assert fps != 5.0 and fps == pytest.approx(5.0, abs=1e-9)
+    for every in (1, 3):
+        p = r.animate(tmp_path / f"d{every}.gif", every=every, size_px=SIZE)
+        want = round(1000 * every * dt / 10) * 10
+        assert want == {1: 200, 3: 600}[every]
+        with Image.open(p) as im:
+            delays = []
+            for k in range(im.n_frames):
+                im.seek(k)
+                delays.append(im.info["duration"])
+        assert delays == [want] * math.ceil(len(r.t) / every)
+    assert animate._gif_delay_ms(animate.FPS_MAX) == 30  # 33.3 ms: the nearest a GIF holds
+    assert animate._gif_delay_ms(1e6) == 10 and animate._gif_delay_ms(1e-6) == 655_350  # what 16 bits hold
+
+
 def test_fps_given_sets_the_frame_duration(moving, tmp_path):
     p = moving.animate(tmp_path / "a.gif", every=10, fps=4, size_px=SIZE)
     with Image.open(p) as im:
@@ -157,6 +182,15 @@ def test_forces_are_drawn_when_recorded(moving):
     assert _changed(_top(with_f), _top(without)).sum() > 50
 
 
+def test_the_largest_live_force_is_as_long_as_the_circumradius(moving):
+    """The rule coop.viewer's arrows follow too (one function)."""
+    samples = animate.frame_samples(len(moving.t), 3)
+    scene = animate._scene(moving, samples, SIZE, None, None, None, None)
+    f = np.hypot(moving.robots.force[samples, :, 0], moving.robots.force[samples, :, 1])
+    radius = np.hypot(*outline_in_body(moving.scenario["payload"]["shape"]).T).max()
+    assert scene.scale * f[moving.robots.alive[samples]].max() == pytest.approx(radius)
+
+
 def test_arms_and_load_point_readings():
     r = coop.run(el_observer.scenario("interaction", duration_s=0.1).replace(record=coop.Record(every=10)))
     drawn = animate.frame(r, -1, size_px=SIZE)
@@ -200,6 +234,16 @@ def test_dropped_messages_are_counted_between_frames(fr):
         # Nothing between two frames is lost: the intervals add up to the cumulative counter.
         np.testing.assert_array_equal(tr["msgs_dropped"].sum(axis=0), series[samples[-1], :, k])
     assert animate.frame_traffic(_transport(), animate.frame_samples(31, 1)) is None  # network not recorded
+
+
+def test_network_series_not_recorded_says_which_channel_to_add(moving):
+    """NotRecorded from the property, not the plain AttributeError('series') that
+    NetworkStats.__getattr__ would raise in its place."""
+    with pytest.raises(coop.NotRecorded, match="'network' was not recorded: add it to the scenario's "
+                                               "record.channels"):
+        moving.network.series
+    assert not hasattr(moving.network, "series")  # still an AttributeError: hasattr, getattr with a default
+    assert moving.network.msgs_sent.shape == (moving.n,)
 
 
 def test_red_rings_mark_the_robots_whose_messages_were_dropped(fr, monkeypatch):

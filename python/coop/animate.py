@@ -10,7 +10,7 @@ What a frame shows, and from which arrays (T samples, n robots; ``i`` the frame'
   ``robots.alive[i]`` says a robot crashed;
 - ``forces``: each live robot's force ``robots.force[i]`` as an arrow from its point (for
   manipulators that column is the wrist wrench's force), one scale for the whole run (the
-  largest force drawn is 0.4 of the load's size);
+  largest live force drawn as long as the load's circumradius, as in :mod:`coop.viewer`);
 - ``arms``: every arm's base, joints and tip, ``arms.points[i]`` (manipulator runs);
 - ``estimates``: each live robot's estimate of the centre of mass C, from the algorithm's
   registry entry (``Entry.points``; e.g. ``franchi``: p_Ci − ẑ_i − ẑ_C from the probes,
@@ -36,7 +36,6 @@ channel when it is not) or left out (``False``). ``payload`` and ``robots`` are 
 from __future__ import annotations
 
 import math
-import numbers
 import os
 import pathlib
 import uuid
@@ -46,7 +45,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from matplotlib.artist import Artist
 
-from .errors import NotRecorded
+from .errors import NotRecorded, ScenarioError, _number, _whole
 from .plot import _to_world, outline_in_body
 
 if TYPE_CHECKING:
@@ -68,34 +67,25 @@ _LINK, _LINK_USED, _DROP = "0.75", "C2", "red"
 
 # ---- arguments ------------------------------------------------------------------------------
 
-def _whole(x: Any) -> int | None:
-    """``x`` as an int when it is an integer (Python's or numpy's, not a bool), else None."""
-    if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Integral):
-        return None
-    return int(x)
-
+# The builders' readers (coop.errors): a ScenarioError, a ValueError, naming the argument.
 
 def _check_every(every: Any) -> int:
-    v = _whole(every)
-    if v is None or v < 1:
-        raise ValueError(f"every must be a whole number ≥ 1 (a frame every `every` recorded samples), got {every!r}")
-    return v
+    return _whole("every", every, low=1)
 
 
 def _check_fps(fps: Any) -> float | None:
     if fps is None:
         return None
-    v = float(fps) if isinstance(fps, numbers.Real) and not isinstance(fps, (bool, np.bool_)) else math.nan
+    v = _number("fps", fps)
     if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"fps must be a finite number > 0 (frames per second) or None, got {fps!r}")
+        raise ScenarioError("fps", f"must be finite and > 0 (frames per second) or None, got {fps!r}")
     return v
 
 
 def _check_size(size_px: Any) -> int:
-    v = _whole(size_px)
-    if v is None or not 160 <= v <= 4096:
-        raise ValueError(f"size_px must be a whole number in [160, 4096] (the frame's width in pixels), "
-                         f"got {size_px!r}")
+    v = _whole("size_px", size_px, low=None)
+    if not 160 <= v <= 4096:
+        raise ScenarioError("size_px", f"must be in [160, 4096] (the frame's width in pixels), got {v}")
     return v
 
 
@@ -134,7 +124,11 @@ def _sample_dt(t: np.ndarray) -> float | None:
 def default_fps(t: np.ndarray, every: int) -> float:
     """Real time — one frame per ``every`` recorded intervals, 1 / (every · Δt) frames per
     second — clipped to [FPS_MIN, FPS_MAX]: a finely sampled run plays slowed down to 30 fps
-    (GIF viewers do not show faster frames faithfully), a coarse one sped up to 1 fps."""
+    (GIF viewers do not show faster frames faithfully), a coarse one sped up to 1 fps.
+
+    A GIF holds each frame's delay in whole centiseconds (:func:`_gif_delay_ms`): it plays in
+    exact real time when every · Δt is a multiple of 0.01 s, else at the nearest delay (the
+    30 fps cap: 30 ms, 33⅓ fps). An MP4 takes the rate as it is."""
     dt = _sample_dt(np.asarray(t))
     if dt is None:
         return FPS_MIN
@@ -202,7 +196,7 @@ def frame_traffic(res: Result, samples: np.ndarray) -> dict[str, np.ndarray] | N
     between two frames is missed. None when the network channel was not recorded."""
     try:
         series = res.network.series
-    except AttributeError:  # NotRecorded; NetworkStats.__getattr__ turns it into a plain AttributeError
+    except NotRecorded:
         return None
     fields = res.network.fields
     s = np.asarray(series)[samples].astype(np.int64)
@@ -252,14 +246,16 @@ def _size(run: _Run) -> float:
     return float(np.ptp(run.body, axis=0).max()) or 1.0
 
 
-def _force_scale(run: _Run, samples: np.ndarray) -> float:
-    """Metres of arrow per newton, one for the whole run: its largest live force is 0.4 × the load."""
-    if run.force is None:
-        return 0.0
-    f = np.linalg.norm(run.force[samples], axis=2)
-    f = f[run.alive[samples] & np.isfinite(f)]
-    top = float(f.max()) if f.size else 0.0
-    return 0.4 * _size(run) / top if top > 0 else 0.0
+def _force_scale(body: np.ndarray, force: np.ndarray, alive: np.ndarray) -> float:
+    """Metres of arrow per newton, one for the whole run: its largest finite force of a live
+    robot (``force`` (…, 2) where ``alive`` (…)) is drawn as long as the load's circumradius,
+    the farthest point of its outline ``body`` from the body-frame origin; 0 when every such
+    force is zero. The one rule of the animation and of the rerun recording (:mod:`coop.viewer`),
+    so that the two draw a run's arrows alike."""
+    norms = np.hypot(force[..., 0], force[..., 1])
+    top = float(np.max(norms[alive & np.isfinite(norms)], initial=0.0))
+    radius = float(np.max(np.hypot(body[:, 0], body[:, 1])))
+    return radius / top if top > 0 else 0.0
 
 
 def _bounds(run: _Run, samples: np.ndarray, scale: float) -> tuple[float, float, float, float]:
@@ -355,7 +351,7 @@ class _Scene:
         from matplotlib.figure import Figure
 
         self.run, self.samples = run, samples
-        self.scale = _force_scale(run, samples)
+        self.scale = 0.0 if run.force is None else _force_scale(run.body, run.force[samples], run.alive[samples])
         self.label_fmt = f"t = {{:.{_decimals(run.t[samples])}f}} s"
         n = run.pos.shape[1]
         dot = 16.0 if n <= 60 else max(2.0, 16.0 * math.sqrt(60.0 / n))
@@ -527,6 +523,14 @@ def frame(result: Result, sample: int = -1, every: int = 1, size_px: int = 480, 
     return scene.rgb()
 
 
+def _gif_delay_ms(fps: float) -> int:
+    """A GIF frame's delay (ms) at ``fps``: the nearest that a GIF holds, a whole number of
+    centiseconds (16 bits: 10 ms … 655.35 s); a half rounds up, to the slower. Pillow takes
+    milliseconds and truncates them to centiseconds (``int(duration / 10)``): given 1000 / fps,
+    10.0000000002 fps (99.99… ms) would be written as 90 ms, 11 % fast."""
+    return 10 * min(max(math.floor(100.0 / fps + 0.5), 1), 0xFFFF)
+
+
 def _gif_writer(fps: float) -> Any:
     """matplotlib's PillowWriter, each frame reduced to 256 colours (fast octree) as it is
     grabbed rather than all at the end with Pillow's adaptive palette: ~8× less time per frame
@@ -549,7 +553,7 @@ def _gif_writer(fps: float) -> Any:
 
         def finish(self) -> None:
             self.images[0].save(self.outfile, save_all=True, append_images=self.images[1:],
-                                duration=int(1000 / self.fps), loop=0)
+                                duration=_gif_delay_ms(self.fps), loop=0)
 
     return GifWriter(fps=fps)  # type: ignore[arg-type]  # the stubs say int; a float works
 
@@ -571,7 +575,8 @@ def animate(result: Result, path: str | pathlib.Path, every: int = 1, fps: float
 
     ``path`` ends in ``.gif`` (Pillow) or ``.mp4`` (ffmpeg, which must be on the PATH: otherwise
     a RuntimeError); any other suffix is a ValueError. ``fps`` defaults to real time,
-    1 / (every · recording interval), clipped to [1, 30] (:func:`default_fps`). A GIF of more
+    1 / (every · recording interval), clipped to [1, 30] (:func:`default_fps`); a GIF plays it
+    at the nearest frame delay it holds, a multiple of 10 ms. A GIF of more
     than ``max_frames`` frames is refused (Pillow holds every frame until it writes the file):
     raise ``every`` or pass ``max_frames=None``. Every argument and the path are checked before
     anything is drawn; the file appears only once complete (written beside it, then renamed).
@@ -581,8 +586,8 @@ def animate(result: Result, path: str | pathlib.Path, every: int = 1, fps: float
     every = _check_every(every)
     fps = _check_fps(fps)
     size_px = _check_size(size_px)
-    if max_frames is not None and (_whole(max_frames) is None or max_frames < 1):
-        raise ValueError(f"max_frames must be a whole number ≥ 1 or None, got {max_frames!r}")
+    if max_frames is not None:
+        max_frames = _whole("max_frames", max_frames, low=1)
     name = writer_name(p)
     parent = p.parent if str(p.parent) else pathlib.Path(".")
     if not parent.is_dir():

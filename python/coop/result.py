@@ -82,6 +82,10 @@ class _Channel(SimpleNamespace):
         raise NotRecorded(f"'{name}' was not recorded: add its channel to the scenario's record.channels")
 
 
+def _network_not_recorded() -> NotRecorded:
+    return NotRecorded("'network' was not recorded: add it to the scenario's record.channels")
+
+
 class NetworkStats:
     """Per-robot traffic: message and wire-byte counters (postcard-encoded envelopes)."""
 
@@ -95,6 +99,10 @@ class NetworkStats:
     def __getattr__(self, name: str) -> np.ndarray:
         """One counter of every robot, (n,): ``bytes_sent``, ``msgs_dropped``, … (see ``fields``).
         Sliced when asked: a sweep of many small runs should not pay for eight views each."""
+        if name == "series" and "_series" in self.__dict__ and self._series is None:
+            # The property below raised NotRecorded, an AttributeError, so Python asked here:
+            # raising a plain AttributeError('series') would hide which channel to add.
+            raise _network_not_recorded()
         fields = self.__dict__.get("fields")
         if fields is None or name not in fields:
             raise AttributeError(name)
@@ -102,8 +110,9 @@ class NetworkStats:
 
     @property
     def series(self) -> np.ndarray:
+        """The cumulative counters at every sample, (T, n, len(fields)) (channel ``network``)."""
         if self._series is None:
-            raise NotRecorded("'network' was not recorded: add it to the scenario's record.channels")
+            raise _network_not_recorded()
         return self._series
 
     def bytes_per_robot_step(self) -> np.ndarray:

@@ -3,11 +3,12 @@
 A figure shows a few instants and an animation one view at a time; a long run (10⁴ samples, a
 team of many robots, estimates that converge at different times) is easier to read in the
 rerun viewer, where the scene and every time series share one time cursor. Everything is sent
-column-wise (one ``send_columns`` per entity, no Python loop over samples), so 10⁴ samples take
-under a second. The file is written headless: no viewer is spawned, nothing goes over
-a network. Open it with ``rerun run.rrd``; entity paths are in :func:`to_rerun` and
-docs/viewer.md. Needs the ``viewer`` extra (``pip install 'coop[viewer]'``): rerun-sdk ≥ 0.23,
-the first with ``TimeColumn``, ``Scalars`` and ``SeriesLines``.
+column-wise (one ``send_columns`` per entity, not one call per sample; only the payload's
+outline is placed pose by pose), so 10⁴ samples take under a second. The file is written
+headless: no viewer is spawned, nothing goes over a network. Open it with ``rerun run.rrd``;
+entity paths are in :func:`to_rerun` and docs/viewer.md. Needs the ``viewer`` extra
+(``pip install 'coop[viewer]'``): rerun-sdk ≥ 0.23, the first with ``TimeColumn``, ``Scalars``
+and ``SeriesLines``.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .plot import outline_in_body
+from .errors import NotRecorded, ScenarioError, _number, _whole
+from .plot import _to_world, outline_in_body
 
 if TYPE_CHECKING:
     import rerun as rr
@@ -64,8 +66,8 @@ def to_rerun(result: Any, path: str | pathlib.Path, *, application_id: str = "co
     - ``world/robots`` Points2D: ``robots.pos``, robot i in palette colour i, grey once crashed
       (``robots.alive`` false);
     - ``world/robots/force`` Arrows2D at ``robots.pos``: ``robots.force`` ×
-      ``force_scale_m_per_n`` (default: the largest force of the run drawn as long as the
-      payload's circumradius; ``info`` says the scale);
+      ``force_scale_m_per_n`` (default: the largest force of a live robot drawn as long as the
+      payload's circumradius, as in :mod:`coop.animate`; ``info`` says the scale);
     - ``world/arms/robot_<i>`` LineStrips2D: manipulator i from base to tip (``arms.points``).
 
     Time series (Scalars, one series per component, named and coloured by a static
@@ -142,35 +144,35 @@ def _checked_path(path: str | pathlib.Path) -> pathlib.Path:
     return p
 
 
+# The arguments are read by the builders' readers (coop.errors): a ScenarioError, a ValueError,
+# naming the argument.
+
 def _rows(samples: int, every: int) -> np.ndarray:
     """Indices into ``result.t`` to write: every ``every``-th, and the last."""
-    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-        raise ValueError(f"every: must be a whole number ≥ 1, got {every!r}")
+    every = _whole("every", every, low=1)
     if samples == 0:
         return np.zeros(0, dtype=np.int64)
-    return np.unique(np.r_[np.arange(0, samples, int(every)), samples - 1]).astype(np.int64)
+    return np.unique(np.r_[np.arange(0, samples, every), samples - 1]).astype(np.int64)
 
 
 def _robot_ids(n: int, robots: Sequence[int] | None) -> list[int]:
     if robots is None:
         return list(range(n))
-    ids = list(robots)
-    if any(isinstance(r, (bool, np.bool_)) or not isinstance(r, (int, np.integer)) for r in ids):
-        raise ValueError(f"robots: must be robot ids (whole numbers), got {ids!r}")
-    bad = [int(r) for r in ids if not 0 <= r < n]
+    ids = [_whole(f"robots[{k}]", r, low=None) for k, r in enumerate(robots)]
+    bad = [r for r in ids if not 0 <= r < n]
     if bad:
-        raise ValueError(f"robots: {bad} are not ids of this team's robots (0 … {n - 1})")
-    return sorted({int(r) for r in ids})
+        raise ScenarioError("robots", f"{bad} are not ids of this team's robots (0 … {n - 1})")
+    return sorted(set(ids))
 
 
 def _checked_scale(scale: float | None) -> float | None:
     """The arrows' m per N, or None to derive it from the run."""
     if scale is None:
         return None
-    if isinstance(scale, bool) or not isinstance(scale, (int, float, np.integer, np.floating)) \
-            or not (math.isfinite(scale) and scale > 0):
-        raise ValueError(f"force_scale_m_per_n: must be a positive number (m per N), got {scale!r}")
-    return float(scale)
+    v = _number("force_scale_m_per_n", scale)
+    if not (math.isfinite(v) and v > 0):
+        raise ScenarioError("force_scale_m_per_n", f"must be a positive number (m per N), got {scale!r}")
+    return v
 
 
 def _indexes(t: np.ndarray, rows: np.ndarray) -> list[rr.TimeColumn]:
@@ -183,12 +185,10 @@ def _indexes(t: np.ndarray, rows: np.ndarray) -> list[rr.TimeColumn]:
 
 
 def _recorded(channel: Any, name: str) -> np.ndarray | None:
-    """``channel.<name>``, or None when its channel was not recorded. Catches AttributeError,
-    not only NotRecorded: ``NetworkStats.series`` raises NotRecorded inside a property, which
-    Python turns into its ``__getattr__``'s plain AttributeError."""
+    """``channel.<name>``, or None when its channel was not recorded."""
     try:
         return getattr(channel, name)
-    except AttributeError:  # NotRecorded is one
+    except NotRecorded:
         return None
 
 
@@ -247,12 +247,13 @@ class _Writer:
 # --- the scene -------------------------------------------------------------------------------
 
 def _outline_world(body: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """The body-frame outline (k, 2) at every pose (rows, 3), (rows, k, 2): what
-    :func:`coop.plot._to_world` does for one pose."""
-    c, s = np.cos(pose[:, 2:3]), np.sin(pose[:, 2:3])
-    x = c * body[None, :, 0] - s * body[None, :, 1] + pose[:, 0:1]
-    y = s * body[None, :, 0] + c * body[None, :, 1] + pose[:, 1:2]
-    return np.stack([x, y], axis=-1)
+    """The body-frame outline (k, 2) at every pose (rows, 3), (rows, k, 2): placed pose by pose
+    with :func:`coop.plot._to_world`, as the figures and the animation place it (~10 µs a pose:
+    0.07 s of the franchi run's 7 501)."""
+    out = np.empty((len(pose), *body.shape))
+    for r, p in enumerate(pose):
+        out[r] = _to_world(body, p)
+    return out
 
 
 def _payload(w: _Writer, res: Any) -> None:
@@ -275,15 +276,6 @@ def _payload(w: _Writer, res: Any) -> None:
                   rr.Points2D.columns(positions=np.asarray(com, dtype=np.float64)[w.rows], colors=w.fill(COM)))
 
 
-def _force_scale(res: Any, force: np.ndarray) -> float:
-    """m per N: the largest force of the run drawn as long as the payload's circumradius (1 when
-    every force is zero)."""
-    norms = np.hypot(force[..., 0], force[..., 1])
-    largest = float(np.max(norms[np.isfinite(norms)], initial=0.0))
-    radius = float(np.max(np.hypot(*outline_in_body(res.scenario["payload"]["shape"]).T)))
-    return radius / largest if largest > 0 else 1.0
-
-
 def _robots(w: _Writer, res: Any, force_scale: float | None) -> None:
     """Robots as points and their forces as arrows: n instances a row, so a column of rows·n
     values partitioned into rows of n."""
@@ -294,14 +286,20 @@ def _robots(w: _Writer, res: Any, force_scale: float | None) -> None:
         return
     n = res.n
     p = np.asarray(pos, dtype=np.float64)[w.rows].reshape(-1, 2)
-    colors = _robot_colors(np.asarray(res.robots.alive)[w.rows]).reshape(-1)
+    alive = np.asarray(res.robots.alive, dtype=bool)[w.rows]
+    colors = _robot_colors(alive).reshape(-1)
     lengths = np.full(len(w.rows), n, dtype=np.int64)
     w.columns("world/robots", rr.Points2D.columns(positions=p, colors=colors).partition(lengths))
     force = _recorded(res.robots, "force")
     if force is None:
         return
     f = np.asarray(force, dtype=np.float64)[w.rows].reshape(-1, 2)
-    scale = _force_scale(res, f) if force_scale is None else force_scale
+    scale = force_scale
+    if scale is None:
+        from .animate import _force_scale  # the animation's rule, so that the two draw alike
+
+        body = outline_in_body(res.scenario["payload"]["shape"])
+        scale = _force_scale(body, f, alive.reshape(-1)) or 1.0  # 1: every force is zero
     w.columns("world/robots/force",
               rr.Arrows2D.columns(origins=p, vectors=f * scale, colors=colors).partition(lengths))
     w.notes.append(f"force arrows: {scale:.4g} m per N")
