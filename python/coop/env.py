@@ -66,9 +66,9 @@ class Env:
     ``reward(env, state, actions) -> (B,) or (B, n)``; ``None`` gives zeros. ``record``: keep
     each copy's recording (``env.result(copy)``); off by default (a batch for learning keeps
     nothing). ``threads``: 0 one per core, 1 serial. ``copy=False``: every call returns the same
-    arrays (and dicts), overwritten by the next call — no allocation per step, for a policy that
-    reads each observation before stepping again; copy what you keep, and do not pass them back
-    as actions (refused). It holds the GIL while stepping; ``copy=True`` releases it for steps
+    arrays (and dicts), overwritten by the next call — no numpy array or Python object made per
+    step, for a policy that reads each observation before stepping again; copy what you keep,
+    and do not pass them back as actions (refused before anything steps). It holds the GIL while stepping; ``copy=True`` releases it for steps
     of more than 256 robot-steps. Rewards see ``state()["command"]``, the commands as applied
     (zero for crashed robots)."""
 
