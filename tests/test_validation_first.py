@@ -23,10 +23,10 @@ SRC = ROOT / "crates/coop_core/src"
 def test_the_runtime_past_the_plan_makes_no_scenario_error():
     """ScenarioError is constructed only where the plan is built: scenario/, the algorithms'
     checks, the shared number checks, the types' own rules that validation calls (the arm model,
-    the channel, the shapes and obstacles, the friction, the recording's size) and the memory
-    check that Plan::build calls."""
+    the channel, the shapes and obstacles, the friction, the recording's size, the verdict's
+    tolerances) and the memory check that Plan::build calls."""
     allowed = {"error.rs", "check.rs", "model/arm.rs", "sim/memory.rs", "net/channel.rs", "plant/shape.rs",
-               "plant/friction.rs", "record/spec.rs"}
+               "plant/friction.rs", "record/spec.rs", "verdict/mod.rs"}
     made = re.compile(r"ScenarioError::new|ScenarioError \{|(?<![.\w])err\(|CoreError::Scenario")
     for path in sorted(SRC.rglob("*.rs")):
         rel = path.relative_to(SRC).as_posix()

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ._stats import fit_decay_rate, settle_time
+from .verdict import flat as verdict_flat
 from .algorithms import entry
 from .algorithms.el_observer.metrics import el_observer_errors, el_observer_metrics
 from .algorithms.franchi.metrics import (
@@ -49,4 +50,5 @@ def summary(res: Any) -> dict:
         "warnings": res.warnings,
     }
     out.update(entry(res.algorithm).summary(res))
+    out.update(verdict_flat(res.verdict()))
     return out

@@ -9,6 +9,7 @@ by :func:`record_columns` and in :class:`Result`'s help): ``res.<group>.<field>`
 
 from __future__ import annotations
 
+import copy
 import json
 import pathlib
 import zipfile
@@ -207,6 +208,21 @@ class Result:
     def __repr__(self) -> str:
         return f"Result(algorithm={self.algorithm!r}, n={self.n}, samples={len(self.t)}, t_end={self.t[-1]:.3g} s)"
 
+    def verdict(self, tolerances: dict[str, float] | None = None) -> dict:
+        """Every estimate a robot reported valid against its truth, at every recorded sample, and
+        the task against its goals (:mod:`coop.verdict`): ``checks`` (per estimate its tolerance
+        and, per robot, ``first_valid_s``, ``valid_samples``, ``wrong_samples`` — wrong while
+        valid —, ``in_detection_samples`` — wrong within the detection delay after a fault —,
+        ``first_wrong_s``, ``worst_error``), ``goals`` (``reached``: True, False, or None when not
+        judged, ``error``, ``why``) and ``detection_s``. ``tolerances`` (by estimate or
+        ``task_<goal>``) judges the arrays again with those instead of the run's."""
+        v = self._data.get("verdict")
+        if tolerances is None and v is not None:
+            return copy.deepcopy(v)
+        from . import verdict
+
+        return verdict.judge(self, tolerances)
+
     def summary(self) -> dict:
         """Headline figures of the run, as plain Python numbers (JSON-ready)."""
         from . import analysis
@@ -245,6 +261,7 @@ class Result:
             arrays[f"truth__{name}"] = a
         warnings = [{"code": w.code, "robots": list(w.robots), "text": str(w)} for w in self.warnings]
         extra = {"meta": self.meta, "warnings": warnings, "cancelled": self.cancelled,
+                 "verdict": self._data.get("verdict"),
                  "net_fields": list(self.network.fields), "format": "coop-result-1"}
         arrays["__json__"] = np.frombuffer(json.dumps(extra).encode(), dtype=np.uint8)
         with p.open("wb") as f:
@@ -298,7 +315,8 @@ def load(path: str | pathlib.Path) -> Result:
             data["truth"] = {k[len("truth__"):]: z[k] for k in z.files if k.startswith("truth__")}
         except (ValueError, OSError, zipfile.BadZipFile) as e:
             raise bad(f"an array cannot be read: {e}") from None
-    data.update(meta=extra["meta"], warnings=extra["warnings"], cancelled=extra["cancelled"], net_fields=extra["net_fields"])
+    data.update(meta=extra["meta"], warnings=extra["warnings"], cancelled=extra["cancelled"], net_fields=extra["net_fields"],
+                verdict=extra.get("verdict"))
     try:
         return Result(data)
     except (KeyError, TypeError, ValueError) as e:

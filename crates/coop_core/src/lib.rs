@@ -20,6 +20,7 @@ pub mod record;
 pub mod scenario;
 pub mod sim;
 pub(crate) mod tagged;
+pub mod verdict;
 pub mod warning;
 pub mod workloads;
 

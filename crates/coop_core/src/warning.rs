@@ -50,3 +50,21 @@ impl Report {
         }
     }
 }
+
+/// "every robot", "robot 3", "robots 1, 4" or "12 of 50 robots (first: 2)": the robots a warning
+/// names, `ids` in id order out of a team of `n`.
+#[must_use]
+pub fn robots_phrase(ids: &[u32], n: usize) -> String {
+    if ids.len() == n {
+        "every robot".to_string()
+    } else if ids.len() <= 8 {
+        let list: Vec<String> = ids.iter().map(ToString::to_string).collect();
+        format!(
+            "robot{} {}",
+            if ids.len() > 1 { "s" } else { "" },
+            list.join(", ")
+        )
+    } else {
+        format!("{} of {} robots (first: {})", ids.len(), n, ids[0])
+    }
+}

@@ -12,6 +12,7 @@ mod errors;
 mod input;
 mod progress;
 mod results;
+mod verdict;
 mod workloads;
 
 use coop_core::algorithms::transport_pi::{BermanGeometry, analyze};
@@ -153,6 +154,7 @@ fn _coop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(workloads::workload_info, m)?)?;
     m.add_function(wrap_pyfunction!(workloads::workload_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(normalize, m)?)?;
+    m.add_function(wrap_pyfunction!(verdict::judge, m)?)?;
     m.add_function(wrap_pyfunction!(parse_toml, m)?)?;
     m.add_function(wrap_pyfunction!(parse_json, m)?)?;
     m.add_function(wrap_pyfunction!(graph_of, m)?)?;

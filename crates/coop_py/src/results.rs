@@ -57,6 +57,7 @@ pub fn to_python<'py>(py: Python<'py>, plan: Plan, out: RunOutput) -> PyResult<B
         .collect();
     d.set_item("warnings", warnings)?;
     d.set_item("cancelled", out.cancelled)?;
+    d.set_item("verdict", pythonize::pythonize(py, &out.verdict)?)?;
     let meta = RunMeta {
         n,
         steps: out.steps,

@@ -13,6 +13,7 @@ use crate::plant::manipulator::ManipulatorMount;
 use crate::plant::{Friction, RobotMount};
 use crate::record::{TruthColumn, TruthSource};
 pub use crate::sim::{Launch, Launched};
+use crate::verdict::Judging;
 use crate::warning::Warning;
 use nalgebra::Vector2;
 
@@ -39,6 +40,20 @@ pub struct Team<'a> {
     /// Synchronous communication rounds per control step.
     pub rounds_per_step: u32,
     pub channel: &'a ChannelModel,
+}
+
+impl<'a> Team<'a> {
+    /// The team of a scenario.
+    #[must_use]
+    pub fn of(s: &'a crate::ScenarioSpec) -> Self {
+        Self {
+            n: s.robots.len() as u32,
+            dt_s: s.dt_s,
+            duration_s: s.duration_s,
+            rounds_per_step: s.rounds_per_step,
+            channel: &s.channel,
+        }
+    }
 }
 
 /// The load's mass properties as the scenario states them: what a model-based method is given
@@ -224,6 +239,14 @@ pub trait Algorithm: Send + Sync {
     /// `None` when the algorithm has no truth columns.
     fn truth(&self, _setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
         None
+    }
+
+    /// What the verdict judges of a run ([`crate::verdict`]): each estimate against its truth
+    /// column, with its tolerance and the `valid` bit its robots vouch for it with; the task's
+    /// goals; and how long the robots take to notice a fault. For the user, never the agents.
+    /// Nothing by default.
+    fn judging(&self, _team: &Team<'_>) -> Judging {
+        Judging::default()
     }
 
     /// Whether this algorithm's agents are driven from outside the loop (a step API or agents

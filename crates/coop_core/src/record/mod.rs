@@ -170,6 +170,36 @@ impl Recording {
         }
     }
 
+    /// What the verdict reads of this recording ([`crate::verdict::Recorded`]).
+    #[must_use]
+    pub fn view(&self) -> crate::verdict::Recorded<'_> {
+        let f64s = |c: Col| match self.column(c) {
+            Some(ColumnData::F64(v)) => Some(v.as_slice()),
+            _ => None,
+        };
+        crate::verdict::Recorded {
+            n: self.n,
+            t_s: &self.t_s,
+            alive: self.alive(),
+            estimates: self
+                .estimates
+                .iter()
+                .map(|e| (e.name.as_str(), e.width, e.data.as_slice()))
+                .collect(),
+            truth: self
+                .truth
+                .iter()
+                .map(|s| crate::verdict::TruthView {
+                    column: s.column,
+                    data: &s.data,
+                })
+                .collect(),
+            payload_pose: f64s(Col::PayloadPose),
+            payload_com: f64s(Col::PayloadCom),
+            payload_twist: f64s(Col::PayloadTwist),
+        }
+    }
+
     /// The traffic counters, (T, n, 8), empty unless `network` was recorded.
     #[must_use]
     pub fn network(&self) -> &[u64] {

@@ -41,6 +41,7 @@ impl ScenarioSpec {
             dt_s,
             seed: 0,
             record: RecordSpec::default(),
+            verdict: crate::verdict::VerdictSpec::default(),
             execution: ExecutionSpec::default(),
         }
     }

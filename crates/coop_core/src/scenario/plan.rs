@@ -124,6 +124,22 @@ impl Plan {
         self.spec.robots.len()
     }
 
+    /// What the verdict judges of this run, with the scenario's tolerances (validated when the
+    /// plan was built), and the scheduled faults' times.
+    #[must_use]
+    pub fn judging(&self) -> (crate::verdict::Judging, Vec<f64>) {
+        let s = &self.spec;
+        let j = s
+            .algorithm
+            .algorithm()
+            .judging(&crate::algorithms::Team::of(s));
+        let j = j
+            .clone()
+            .with_tolerances("verdict.tolerances", &s.verdict.tolerances)
+            .unwrap_or(j);
+        (j, crate::verdict::fault_times_s(&s.channel))
+    }
+
     /// What the plan's algorithm is shown of it ([`Setup`]).
     #[must_use]
     pub fn setup(&self) -> Setup<'_> {

@@ -9,6 +9,7 @@ use crate::net::ChannelModel;
 use crate::plant::manipulator::GraspSpec;
 use crate::plant::{Friction, Obstacle, Shape};
 pub use crate::record::{Channel, RecordSpec};
+pub use crate::verdict::VerdictSpec;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -45,6 +46,10 @@ pub struct ScenarioSpec {
     pub seed: u64,
     #[serde(default)]
     pub record: RecordSpec,
+    /// Tolerances of the verdict that compares every valid estimate with its truth, where
+    /// they differ from the algorithm's defaults (`crate::verdict`).
+    #[serde(default, skip_serializing_if = "VerdictSpec::is_default")]
+    pub verdict: VerdictSpec,
     #[serde(default)]
     pub execution: ExecutionSpec,
 }

@@ -543,6 +543,7 @@ impl<A: Agent, W: World> Engine<A, W> {
             total_inertia_kg_m2,
             cancelled: self.cancelled,
             recording: self.rec,
+            verdict: None,
         }
     }
 }

@@ -58,6 +58,9 @@ pub struct RunOutput {
     pub total_mass_kg: f64,
     pub total_inertia_kg_m2: f64,
     pub cancelled: bool,
+    /// Every valid estimate against its truth and the task against its goals
+    /// ([`crate::verdict`]); `None` for agents built outside the algorithm table.
+    pub verdict: Option<crate::verdict::Verdict>,
 }
 
 /// Validates, builds and runs a scenario.
@@ -114,6 +117,7 @@ fn build_session(plan: &Plan) -> Result<Session, CoreError> {
     }
     session.warnings.extend(algorithm.warnings(&setup));
     session.warnings.extend(reports::scenario_warnings(plan));
+    session.judging = Some(plan.judging());
     Ok(session)
 }
 
@@ -168,6 +172,8 @@ pub struct Session {
     notes: Notes,
     n: usize,
     parallel_min_robots: usize,
+    /// What the verdict judges at the end, and the faults' times (the algorithm's runs only).
+    judging: Option<(crate::verdict::Judging, Vec<f64>)>,
 }
 
 /// What a world notices during a run and the user should be told (e.g. the payload reaching the
@@ -293,6 +299,7 @@ impl Session {
             notes,
             n: plan.n(),
             parallel_min_robots: exec.parallel_min_robots as usize,
+            judging: None,
         })
     }
 
@@ -359,6 +366,11 @@ impl Session {
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         out.warnings.append(&mut notes);
+        if let Some((judging, faults)) = &self.judging {
+            let v = crate::verdict::judge(judging, faults, &out.recording.view());
+            out.warnings.extend(crate::verdict::warnings(&v, self.n));
+            out.verdict = Some(v);
+        }
         out
     }
 

@@ -22,23 +22,7 @@ pub(crate) fn collect_reports<A: Agent>(agents: &[(&A, &[A::Edge])]) -> Vec<Warn
     by_msg
         .into_iter()
         .map(|(m, ids)| {
-            let who = if ids.len() == agents.len() {
-                "every robot".to_string()
-            } else if ids.len() <= 8 {
-                let list: Vec<String> = ids.iter().map(ToString::to_string).collect();
-                format!(
-                    "robot{} {}",
-                    if ids.len() > 1 { "s" } else { "" },
-                    list.join(", ")
-                )
-            } else {
-                format!(
-                    "{} of {} robots (first: {})",
-                    ids.len(),
-                    agents.len(),
-                    ids[0]
-                )
-            };
+            let who = crate::warning::robots_phrase(&ids, agents.len());
             Warning {
                 code: m.code,
                 text: format!("{who}: {}", m.text),

@@ -9,6 +9,7 @@ use crate::algorithms::{Algorithm, Footprint, Launch, Launched, Robots, Setup, T
 use crate::check::{Checked, err, finite, finite_all, non_negative, positive};
 use crate::error::CoreError;
 use crate::record::{TruthColumn, TruthSource};
+use crate::verdict::{Check, Goal, GoalMeasure, Judging, Measure};
 use crate::warning::Warning;
 
 impl Algorithm for FranchiSpec {
@@ -42,6 +43,10 @@ impl Algorithm for FranchiSpec {
 
     fn truth(&self, _setup: &Setup<'_>) -> Option<Box<dyn TruthSource>> {
         Some(Box::new(super::truth::FranchiTruth))
+    }
+
+    fn judging(&self, team: &Team<'_>) -> Judging {
+        judging(self, team)
     }
 
     fn footprint(&self, _setup: &Setup<'_>) -> Footprint {
@@ -203,3 +208,75 @@ fn warnings(f: &FranchiSpec, setup: &Setup<'_>) -> Vec<Warning> {
     }
     w
 }
+
+/// What the verdict judges (`docs/algorithms/franchi.md`, "The verdict"): the constants of the
+/// load (m, J: 5 %; Σ‖z_i‖²: 5 %; n: the right whole number), z_C (1 cm) and each robot's z_i
+/// (2 cm), each when its `valid` bit is set; and the task: the load at v_C^d within 5 mm/s and at
+/// ω^d within 0.01 rad/s over the last 5 s, from 10 s into tracking (the law's k_v = 1/s
+/// transient decays by e⁻¹⁰ by then). A robot notices a crash or a silent link within its silence
+/// bound and the delay of the samples it processes; the news crosses the team in at most n − 1
+/// rounds.
+fn judging(f: &FranchiSpec, team: &Team<'_>) -> Judging {
+    use super::probes::valid;
+    let check = |name, measure, tolerance, unit, bit| Check {
+        name,
+        truth: name,
+        measure,
+        tolerance,
+        unit,
+        valid_bit: Some(bit),
+    };
+    let c = &f.control;
+    let from_s = f.phases.identification_s() + TRACK_SETTLE_S;
+    let e = &f.estimator;
+    let ch = team.channel;
+    let r = team.rounds_per_step.max(1);
+    let steps = u64::from(e.silence_for(ch.latency_rounds, r, ch.drop_prob))
+        + u64::from(e.delay_for(ch.latency_rounds, r, ch.drop_prob))
+        + u64::from(team.n.saturating_sub(1) + ch.latency_rounds).div_ceil(u64::from(r))
+        + 1;
+    Judging {
+        checks: vec![
+            check("m", Measure::Relative, 0.05, "1", valid::MASS),
+            check("J", Measure::Relative, 0.05, "1", valid::INERTIA),
+            check("z_c", Measure::Distance, 0.01, "m", valid::Z_C),
+            check("S", Measure::Relative, 0.05, "1", valid::SUM_Z2),
+            check("n", Measure::Distance, 0.5, "robots", valid::SUM_Z2),
+            check("z_i", Measure::Distance, 0.02, "m", valid::KINEMATICS),
+        ],
+        goals: vec![
+            Goal {
+                name: "velocity",
+                what: format!(
+                    "the load's centre of mass at v_C^d = ({}, {}) m/s",
+                    c.v_des_m_s[0], c.v_des_m_s[1]
+                ),
+                measure: GoalMeasure::Velocity {
+                    v_des_m_s: c.v_des_m_s,
+                    relative: false,
+                },
+                tolerance: 0.005,
+                unit: "m/s",
+                from_s,
+                window_s: TRACK_WINDOW_S,
+            },
+            Goal {
+                name: "spin",
+                what: format!("the load spinning at ω^d = {} rad/s", c.omega_des_rad_s),
+                measure: GoalMeasure::Spin {
+                    omega_des_rad_s: c.omega_des_rad_s,
+                },
+                tolerance: 0.01,
+                unit: "rad/s",
+                from_s,
+                window_s: TRACK_WINDOW_S,
+            },
+        ],
+        detection_s: steps as f64 * team.dt_s,
+    }
+}
+
+/// Tracking is judged from this long after it starts (s)…
+const TRACK_SETTLE_S: f64 = 10.0;
+/// …over the last this long of the run (s).
+const TRACK_WINDOW_S: f64 = 5.0;

@@ -19,13 +19,10 @@ pub fn validate(s: &ScenarioSpec) -> R {
     // The algorithm's section, against the team's size, timing and channel (the general
     // checks of dt and the channel first: the section's own checks build on them).
     positive("dt_s", s.dt_s)?;
-    s.algorithm.algorithm().validate(&Team {
-        n,
-        dt_s: s.dt_s,
-        duration_s: s.duration_s,
-        rounds_per_step: s.rounds_per_step,
-        channel: &s.channel,
-    })?;
+    let team = Team::of(s);
+    s.algorithm.algorithm().validate(&team)?;
+    s.verdict
+        .validate(&s.algorithm.algorithm().judging(&team))?;
     s.noise.validate()?;
     validate_team_kind(s)?;
     validate_channel(s, n)?;
