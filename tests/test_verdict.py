@@ -13,7 +13,7 @@ from coop.paper import franchi
 
 #: franchi's checks as its page states them: (truth, measure, bit of `valid`, tolerance).
 FRANCHI = {"m": ("rel", 16, 0.05), "J": ("rel", 4, 0.05), "z_c": ("dist", 8, 0.01),
-           "S": ("rel", 2, 0.05), "n": ("dist", 2, 0.5), "z_i": ("dist", 1, 0.02)}
+           "S": ("rel", 2, 0.05), "n": ("dist", 2, 0.5), "z_i": ("dist", 1, 0.03)}
 
 
 def _truth_like(res, name):

@@ -127,7 +127,12 @@ def working(workload: str, res: Result) -> tuple[bool, str]:
     if workload == "transport_pi":
         ok = bool((_last(res, "integral") != 0.0).any())
         return ok, "every robot controlling" if ok else "no robot integrated any velocity error"
-    need = {"franchi": 1, "franchi_observe": 1 | 2 | 4}.get(workload, 63)
+    if workload == "franchi":
+        # The spin never ends here, so nothing is vouched for yet: the estimators run when every
+        # robot has ω̂ and ẑ_i.
+        ok = bool(np.isfinite(_last(res, "omega")).all() and np.isfinite(res.estimates["z_i"][-1]).all())
+        return ok, "every robot estimates ω and z_i" if ok else "some robot has no ω̂ or ẑ_i"
+    need = {"franchi_observe": 1 | 2 | 4}.get(workload, 63)
     bits = _last(res, "valid").astype(np.int64)
     bad = int(((bits & need) != need).sum())
     if bad:

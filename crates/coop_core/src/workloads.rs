@@ -121,7 +121,7 @@ fn coprime_offset(n: u32, target: u32) -> u32 {
         .unwrap_or(1)
 }
 
-fn franchi_spec(w: Workload) -> FranchiSpec {
+fn franchi_spec(w: Workload, n: usize) -> FranchiSpec {
     let mut f = FranchiSpec::default();
     // Fast filters, so the estimators are running within a couple of hundred steps.
     f.estimator.pair_k_f = 5.0;
@@ -138,9 +138,19 @@ fn franchi_spec(w: Workload) -> FranchiSpec {
         _ => {
             f.phases.spin_s = 12.0;
             f.phases.inertia_s = 3.0;
-            f.phases.observe_s = 4.0;
+            f.phases.observe_s = 12.0;
             f.phases.mass_s = 3.0;
         }
+    }
+    if w != Workload::FranchiSpin {
+        // A short identification that still earns its valid bits: the rim's contacts bound the
+        // centre of mass within the disc's 1 m (the certificate's prior); the team's force
+        // grows with the load as the per-robot gains do (0.5 N per robot on 0.5 kg: f̄ = J⁻¹F
+        // = 2/s² at every n), which excites the observer enough in 12 s; and 2 cm is what it
+        // vouches for (a benchmark of cost, not of accuracy).
+        f.excitation.force_n = 0.5 * n as f64;
+        f.estimator.com_prior_m = RADIUS_M;
+        f.estimator.accuracy_z_m = 0.02;
     }
     f
 }
@@ -177,7 +187,7 @@ pub fn scenario(w: Workload, n: usize, physics: bool, threads: u32) -> ScenarioS
             0.0,
         ),
         Workload::FranchiSpin => (
-            AlgorithmSpec::Franchi(franchi_spec(w)),
+            AlgorithmSpec::Franchi(franchi_spec(w, n)),
             1,
             GraphSpec::Circulant {
                 offsets: vec![coprime_offset(n32, n32 / 3)],
@@ -192,7 +202,7 @@ pub fn scenario(w: Workload, n: usize, physics: bool, threads: u32) -> ScenarioS
                 vec![a, b]
             };
             (
-                AlgorithmSpec::Franchi(franchi_spec(w)),
+                AlgorithmSpec::Franchi(franchi_spec(w, n)),
                 1,
                 GraphSpec::Circulant { offsets },
                 0.3,
@@ -240,7 +250,7 @@ pub fn warmup_steps(w: Workload) -> u64 {
         // Identification, then 1 s into the observe phase.
         Workload::FranchiObserve => 1600,
         // Every phase, then 1 s of tracking.
-        Workload::FranchiTrack => 2300,
+        Workload::FranchiTrack => 3100,
     }
 }
 
@@ -278,6 +288,26 @@ pub fn check(w: Workload, session: &Session) -> Result<String, String> {
                 return Err("no robot integrated any velocity error".into());
             }
             Ok("every robot controlling".into())
+        }
+        Workload::FranchiSpin => {
+            // The spin phase never ends here, so nothing is vouched for (a robot decides that
+            // as the phase ends): the estimators run when every robot has ω̂ and ẑ_i, which its
+            // probes show only once ω̂ and every ẑ_ij exist.
+            let z = column("z_i").ok_or("no probe z_i")?;
+            let w = column("omega").ok_or("no probe omega")?;
+            let bad = z
+                .iter()
+                .zip(&w)
+                .filter(|(z, w)| !(z.is_finite() && w.is_finite()))
+                .count();
+            if bad > 0 {
+                return Err(format!(
+                    "{bad} of {} robots have no ω̂ and ẑ_i after {} steps",
+                    w.len(),
+                    session.step_index()
+                ));
+            }
+            Ok("every robot estimates ω and z_i".into())
         }
         _ => {
             let v = column("valid").ok_or("no probe valid")?;

@@ -7,6 +7,7 @@ pub mod dynamic_consensus;
 pub mod filtered_lls;
 pub mod finite_time;
 pub mod lowpass;
+pub mod noise_level;
 pub mod pi_consensus;
 pub mod push_sum;
 pub mod zc_observer;

@@ -14,6 +14,19 @@
 //! V = ½‖e‖² has V̇ = −k_e e₃² ≤ 0 (eq. (2) and the proof). The observer converges when ω ≢ 0
 //! and f̄ ≢ 0 (det of the observability matrix is −x₃ (u₁² + u₂²)).
 //!
+//! Its own convergence, certified: the error obeys e_k = Ψ_k e_0 with Ψ_k = e^{dt M_k} ⋯ e^{dt M_1}
+//! (exact for exact inputs), and the observer keeps Ψ_k (one 3×3 product per step, from the flow
+//! it computes anyway). With a prior bound ‖e_0‖ ≤ B on how far the centre of mass may be from
+//! the first guess, ‖ẑ_C − z_C‖ ≤ ‖Ψ_k[1..2, :]‖_F · B ([`ZcObserver::error_bound`]): a number the
+//! robot can check without knowing z_C. It falls at the rate the excitation actually gives (a
+//! heavier load, a weaker force: slower), which no fixed duration does.
+//!
+//! And its noise, predicted: a measured ω off by ν moves the estimate as ė = M e − g ν with
+//! g = ∂(M(y) x̂ + b(y))/∂y = (u₂ − x̂₂, x̂₁ − u₁, k_e); for white ν of variance σ_y² per step the
+//! error's covariance follows P ← Φ P Φᵀ + dt² σ_y² g gᵀ (the linear error system's own
+//! recursion, one 3×3 update per step). [`ZcObserver::noise_std`] is √(P₁₁ + P₂₂): what the
+//! noise alone leaves in ẑ_C, from the robot's estimate of its own noise.
+//!
 //! Sampling: each step applies the exact flow of the frozen-input linear system,
 //! ẑ ← e^{dt M} ẑ + ∫₀^dt e^{s M} ds · b, so the sampled error map e ← e^{dt M} e is
 //! non-expansive (e^{dt M} is the flow of ė = M e, along which ‖e‖ never grows): the Lyapunov
@@ -27,6 +40,10 @@ pub struct ZcObserver {
     x_hat: Vector3<f64>,
     /// ∫ ω² ‖f̄‖² dt: the running observability measure (det O = −ω ‖f̄‖²).
     excitation: f64,
+    /// The error's transition since the start, Ψ = Π e^{dt M} (see the module).
+    psi: Matrix3<f64>,
+    /// The error's covariance from the measurement's noise (see the module).
+    cov: Matrix3<f64>,
 }
 
 impl ZcObserver {
@@ -37,6 +54,8 @@ impl ZcObserver {
             k_e,
             x_hat: Vector3::new(z_c_guess[0], z_c_guess[1], f64::NAN),
             excitation: 0.0,
+            psi: Matrix3::identity(),
+            cov: Matrix3::zeros(),
         }
     }
 
@@ -82,13 +101,28 @@ impl ZcObserver {
     /// One step of length `dt` with the measured ω (`y`) and the inputs (f̄_x, f̄_y, η) that act
     /// over it.
     pub fn step(&mut self, y: f64, u: [f64; 3], dt: f64) {
+        self.step_noisy(y, u, dt, 0.0);
+    }
+
+    /// The same, with `var_y` the variance of the measured ω's noise at this step (rad²/s²).
+    pub fn step_noisy(&mut self, y: f64, u: [f64; 3], dt: f64, var_y: f64) {
         if self.x_hat.z.is_nan() {
             self.x_hat.z = y;
         }
         let (m, b) = Self::model(self.k_e, y, u);
         let (phi, gamma) = Self::flow(&m, &b, dt);
+        let g = Vector3::new(u[1] - self.x_hat.y, self.x_hat.x - u[0], self.k_e);
+        self.cov = phi * self.cov * phi.transpose() + (dt * dt * var_y) * g * g.transpose();
         self.x_hat = phi * self.x_hat + gamma;
+        self.psi = phi * self.psi;
         self.excitation += dt * y * y * (u[0] * u[0] + u[1] * u[1]);
+    }
+
+    /// A bound on ‖ẑ_C − z_C‖ (m) for exact inputs, given that the initial error was at most
+    /// `prior_m` (see the module): ‖Ψ[1..2, :]‖_F · prior.
+    #[must_use]
+    pub fn error_bound(&self, prior_m: f64) -> f64 {
+        self.psi.fixed_view::<2, 3>(0, 0).norm() * prior_m
     }
 
     /// One control step [t_s, t_{s+1}) of a continuous-time plant whose inputs are held over
@@ -98,10 +132,28 @@ impl ZcObserver {
     /// (ω_s + ω_{s+1})/2, the ramp's mean, cancels that first-order term (test below: 40× less
     /// at dt = 0.01 s).
     pub fn step_sampled(&mut self, y_prev: f64, y: f64, u: [f64; 3], dt: f64) {
+        self.step_sampled_noisy(y_prev, y, u, dt, 0.0);
+    }
+
+    /// The same, with `var_y` the variance of each measured ω's noise (the midpoint's is half).
+    pub fn step_sampled_noisy(&mut self, y_prev: f64, y: f64, u: [f64; 3], dt: f64, var_y: f64) {
         if self.x_hat.z.is_nan() {
             self.x_hat.z = y_prev;
         }
-        self.step(0.5 * (y_prev + y), u, dt);
+        self.step_noisy(0.5 * (y_prev + y), u, dt, 0.5 * var_y);
+    }
+
+    /// The standard deviation of ẑ_C's error that the measurement noise alone leaves (m).
+    #[must_use]
+    pub fn noise_std(&self) -> f64 {
+        (self.cov[(0, 0)] + self.cov[(1, 1)]).max(0.0).sqrt()
+    }
+
+    /// Changes the gain k_e from the next step on. V̇ = −k_e e₃² ≤ 0 holds for any positive gain,
+    /// so a gain set step by step (piecewise constant) keeps the Lyapunov property and the
+    /// certificate.
+    pub fn set_gain(&mut self, k_e: f64) {
+        self.k_e = k_e;
     }
 
     /// Current estimate of z_C.
@@ -211,6 +263,62 @@ mod tests {
             mid_1 < end_1 / 40.0 && mid_2 < end_2 / 30.0,
             "{mid_1} {mid_2}"
         );
+    }
+
+    /// The certificate holds: the true error never exceeds the bound, and the bound falls as
+    /// the excitation acts (from the prior to 1.6e-3 of it here, measured; the z rows of Ψ need not
+    /// shrink at every step, only ‖Ψ‖₂ as a whole).
+    #[test]
+    fn the_error_bound_holds_and_falls_with_excitation() {
+        let dt = 0.01;
+        let mut x = Vector3::new(0.3, -0.2, 0.4);
+        let prior = x.xy().norm();
+        let mut obs = ZcObserver::new(2.0, [0.0, 0.0]);
+        let mut last = f64::INFINITY;
+        for k in 0..6000 {
+            let t = k as f64 * dt;
+            let u = [0.8 * (1.2 * t).cos(), 0.8 * (1.2 * t).sin(), 0.05];
+            obs.step(x.z, u, dt);
+            let (m, b) = ZcObserver::model(2.0, x.z, u);
+            let (phi, gamma) = ZcObserver::flow(&m, &b, dt);
+            x = phi * x + gamma;
+            let err = (nalgebra::Vector2::from(obs.z_c()) - x.xy()).norm();
+            let bound = obs.error_bound(prior);
+            assert!(err <= bound * (1.0 + 1e-9), "step {k}: {err} > {bound}");
+            last = bound;
+        }
+        assert!(last < 1e-2 * prior, "{last}");
+    }
+
+    /// The predicted noise matches the spread of the estimate over independent noisy runs
+    /// (within 25 %: 200 runs, the sample spread's own error is ≈ 5 %, the linearisation's the
+    /// rest).
+    #[test]
+    fn the_predicted_noise_matches_the_spread_of_noisy_runs() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let dt = 0.01;
+        let sigma_y = 0.02;
+        let mut finals = Vec::new();
+        let mut predicted = 0.0;
+        for run in 0..200u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(run);
+            let noise = Normal::new(0.0, sigma_y).unwrap();
+            let mut x = Vector3::new(0.1, -0.05, 0.4);
+            let mut obs = ZcObserver::new(4.0, [0.1, -0.05]);
+            for k in 0..3000 {
+                let t = k as f64 * dt;
+                let u = [2.0 * (1.2 * t).cos(), 2.0 * (1.2 * t).sin(), 0.0];
+                obs.step_noisy(x.z + noise.sample(&mut rng), u, dt, sigma_y * sigma_y);
+                let (m, b) = ZcObserver::model(4.0, x.z, u);
+                let (phi, gamma) = ZcObserver::flow(&m, &b, dt);
+                x = phi * x + gamma;
+            }
+            finals.push(nalgebra::Vector2::from(obs.z_c()) - x.xy());
+            predicted = obs.noise_std();
+        }
+        let spread = (finals.iter().map(|e| e.norm_squared()).sum::<f64>() / finals.len() as f64).sqrt();
+        assert!((spread / predicted - 1.0).abs() < 0.25, "spread {spread}, predicted {predicted}");
     }
 
     #[test]

@@ -24,6 +24,11 @@ pub const SLOTS: usize = 8;
 /// Consecutive samples above the gate before the first axis is taken.
 pub const ACQUIRE: u32 = 20;
 
+/// After identification, a sample is taken to carry a direction only if the relative speed the
+/// load's turn should give is this many times its noise (the angle's noise is then below
+/// 1/SNR_GATE rad per sample).
+pub const SNR_GATE: f64 = 10.0;
+
 /// The α-β gains and gates shared by all pairs of a robot.
 #[derive(Debug, Clone, Copy)]
 pub struct PairGains {
@@ -101,6 +106,8 @@ impl PairTracker {
     /// Processes step `s` with this robot's own velocity of that step. `fit` says whether the
     /// identification is still on (the sample then feeds the fit of d_ij). `omega_rad_s`: the
     /// robot's least-squares ω over all its pairs at the step before, if any (see below).
+    /// `noise_std_m_s`: the robot's estimate of its velocity noise per component.
+    #[allow(clippy::too_many_arguments)]
     pub fn process(
         &mut self,
         s: u64,
@@ -109,6 +116,7 @@ impl PairTracker {
         g: &PairGains,
         lls: &LlsGains,
         omega_rad_s: Option<f64>,
+        noise_std_m_s: f64,
     ) {
         let steps = if self.axis.is_some() {
             s.saturating_sub(self.at).max(1)
@@ -142,7 +150,25 @@ impl PairTracker {
         } else {
             0
         };
-        if speed >= g.min_rel_speed_m_s && (predicted.is_some() || self.above >= ACQUIRE) {
+        // Once identification is over, whether a sample can carry a direction is judged from
+        // the signal expected, not from the sample: |ω| d̂ against the relative velocity's
+        // noise (√2 σ̂ per component). A measured ‖ż‖ above a fixed gate is, when the load
+        // barely turns, mostly noise that passed it (at σ = 0.02 m/s and a 0.05 m/s gate, one
+        // sample in five): each such sample kicked the axis by a random angle, a random walk
+        // of tens of degrees over a tracking phase.
+        let expected_ok = fit
+            || match (self.d_m, omega_rad_s) {
+                (Some(d), Some(w)) => {
+                    let expected = w.abs() * d;
+                    expected >= g.min_rel_speed_m_s
+                        && expected >= SNR_GATE * std::f64::consts::SQRT_2 * noise_std_m_s
+                }
+                _ => true,
+            };
+        if expected_ok
+            && speed >= g.min_rel_speed_m_s
+            && (predicted.is_some() || self.above >= ACQUIRE)
+        {
             // ȳ_ij = ż^⊥/‖ż‖, and u_ij = ±ȳ_ij.
             let y_bar = perp(&zdot) / speed;
             match predicted {
@@ -288,7 +314,7 @@ mod tests {
                 let rot = Rotation2::new(th);
                 let v = |r: &Vector2<f64>| w * perp(&(rot * r));
                 p.store(k, v(&r_j).into());
-                p.process(k, &v(&r_i), true, &g, &lls, None);
+                p.process(k, &v(&r_i), true, &g, &lls, None, 0.0);
                 if k > 2000 {
                     let z = rot * (r_i - r_j);
                     worst = worst.max((p.z_ij().unwrap() - z).norm());

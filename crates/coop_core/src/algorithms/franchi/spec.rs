@@ -120,8 +120,12 @@ pub struct FranchiEstimator {
     /// Seconds a pair must have been tracked before its samples feed the fit of d_ij (lets the
     /// tracker's transient pass: "start the filters before the data you fit").
     pub warmup_s: f64,
-    /// Gain k_e (1/s) of the z_C observer.
-    pub observer_k_e: f64,
+    /// Gain k_e (1/s) of the z_C observer. Not given: 2‖f̄‖, from the excitation the team
+    /// applies (f̄ = Ĵ⁻¹ Σ f): the observer's error exchanges energy between z_C and ω at a rate
+    /// ‖f̄‖ and loses it only through k_e, so a gain far below ‖f̄‖ leaves it ringing and one far
+    /// above slaves ω and slows z_C (rate ≈ ‖f̄‖²/k_e); near 2‖f̄‖ it converges fastest for any
+    /// load (measured: the certified bound after the reproduction's observe phase).
+    pub observer_k_e: Option<f64>,
     /// Steps between a velocity sample and its use, at least the channel's delay: a robot pairs
     /// its own velocity of step s with a neighbour's of the same step. Not given: derived from
     /// the channel ([`FranchiEstimator::delay_for`]).
@@ -134,6 +138,14 @@ pub struct FranchiEstimator {
     /// After the team's membership changes, the time its averages and its centroid get to
     /// re-converge among the survivors before identification resumes (s).
     pub settle_s: f64,
+    /// What a robot must be able to show before it vouches for an estimate (sets its `valid`
+    /// bit; see `agent/vouch.rs`): m, J and Σ‖z_i‖² settled to this relative change…
+    pub accuracy_rel: f64,
+    /// …and z_i, z_C to this distance (m); z_C's certified error bound below it too.
+    pub accuracy_z_m: f64,
+    /// The prior the z_C observer's certificate starts from: the load's centre of mass is at
+    /// most this far from the contacts' centroid (m).
+    pub com_prior_m: f64,
 }
 
 /// A sample of step s is repeated in the messages of steps s … s + HISTORY − 1.
@@ -206,10 +218,13 @@ impl Default for FranchiEstimator {
             axis_time_s: 0.0,
             omega_time_s: 0.0,
             warmup_s: 2.0,
-            observer_k_e: 2.0,
+            observer_k_e: None,
             delay_steps: None,
             silence_steps: None,
             settle_s: 5.0,
+            accuracy_rel: 0.02,
+            accuracy_z_m: 0.005,
+            com_prior_m: 3.0,
         }
     }
 }

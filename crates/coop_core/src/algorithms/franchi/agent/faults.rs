@@ -42,10 +42,22 @@ impl FranchiAgent {
         if key.repeat_phase() <= Phase::Inertia {
             self.j_lls = ScalarLls::new();
             self.j_inv = None;
+            self.vouch.inertia = None;
+            self.vouch.j_inv.restart();
         }
-        self.observer = ZcObserver::new(sh.spec.estimator.observer_k_e, [0.0, 0.0]);
+        // n̂ and Σ‖ẑ_i‖² are frozen again, z_C and m fitted again: decided again.
+        self.vouch.kinematics = None;
+        self.vouch.geometry = None;
+        self.vouch.z_c = None;
+        self.vouch.mass = None;
+        self.vouch.z_c_body.restart();
+        self.vouch.z_c_certified = None;
+        self.vouch.m_inv.restart();
+        self.vouch.zsq.restart();
+        self.observer = ZcObserver::new(sh.spec.estimator.observer_k_e.unwrap_or(MIN_OBSERVER_GAIN), [0.0, 0.0]);
         self.observer_steps = 0;
         self.zc_in_pair_frame = None;
+        self.zi_in_pair_frame = None;
         self.zc_at_s = None;
         self.m_lls = ScalarLls::new();
         self.m_inv = None;
@@ -96,6 +108,7 @@ impl FranchiAgent {
         self.centroid = CentroidEstimator::new(self.degree);
         self.body_turn = Rotation2::identity();
         self.centroid_epoch = self.k + 1;
+        self.vouch.z_i.restart();
     }
 
     /// When tracking starts on the current schedule (s).

@@ -62,6 +62,7 @@ impl FranchiAgent {
             self.n_hat = Some(n);
             self.s_hat = Some(s_hat);
             self.omega_ref = self.omega;
+            self.decide_kinematics();
         }
     }
 

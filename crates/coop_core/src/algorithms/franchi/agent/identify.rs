@@ -4,6 +4,18 @@
 
 use super::*;
 
+/// The adaptive observer gain k_e = factor · ‖f̄‖: fast while its transient lasts (the error
+/// exchanges energy between z_C and ω at ‖f̄‖ and loses it only through k_e; ≈ 2‖f̄‖ drains it
+/// fastest)…
+const FAST_GAIN: f64 = 2.0;
+/// …then quiet once the certified bound is within the accuracy: the z_C error's bandwidth is
+/// then ≈ ‖f̄‖/8, averaging the measurement noise over ≈ 8/‖f̄‖ seconds (at σ = 0.01 m/s,
+/// n = 20: z_C 12 → 3.7 mm at the end of the mass phase; 16 gave 2.8 mm but a slower recovery
+/// of the transient after a change).
+const QUIET_GAIN: f64 = 8.0;
+/// The predicted noise of ẑ_C, as a share of `accuracy_z_m`, above which the quiet gain is used.
+const NOISY_SHARE: f64 = 0.02;
+
 impl FranchiAgent {
     /// Kinematics of step s: every pair, then the slides' ω = z_ij^⊥ᵀ ż_ij / ‖z_ij‖² combined
     /// over the pairs by least squares, ω̂(s) = Σ_j z_ij^⊥ᵀ ż_ij / Σ_j ‖z_ij‖² (longer baselines
@@ -20,7 +32,15 @@ impl FranchiAgent {
             .omega_raw
             .filter(|_| self.s_done == Some(s.wrapping_sub(1)));
         for p in edges.iter_mut().map(|e| &mut e.pair) {
-            p.process(s, &v, fit, &self.sh.gains, &self.sh.pair_lls, omega_before);
+            p.process(
+                s,
+                &v,
+                fit,
+                &self.sh.gains,
+                &self.sh.pair_lls,
+                omega_before,
+                self.noise.std(),
+            );
             if !p.was_excited() {
                 continue;
             }
@@ -35,6 +55,10 @@ impl FranchiAgent {
                 }
             }
         }
+        // The least-squares ω's noise: the relative velocity's (2σ̂² per component), projected
+        // on the tangent of each pair and combined: Var = 2σ̂² / Σ‖ẑ_ij‖².
+        let var_rel = 2.0 * self.noise.std().powi(2);
+        self.omega_var = if den > 0.0 { var_rel / den } else { var_rel };
         let measured = if den > 0.0 {
             Some(num / den)
         } else if count > 0 && fit {
@@ -44,6 +68,9 @@ impl FranchiAgent {
         };
         self.omega_raw_prev = self.omega_raw;
         self.omega_raw = measured;
+        self.frame_axis = pairs(edges)
+            .find_map(PairTracker::z_ij)
+            .map(|u| u.normalize());
         if let Some(m) = measured {
             self.omega = Some(self.omega_filter.update(&self.sh.omega_gains, m));
         }
@@ -53,6 +80,10 @@ impl FranchiAgent {
     /// The dynamic part at step s: J⁻¹, z_C, m⁻¹.
     pub(super) fn dynamics(&mut self, edges: &[FranchiEdge], s: u64) {
         let (phase, _) = self.phase(s);
+        let (before, _) = self.phase(s.saturating_sub(1));
+        if before != phase {
+            self.decide_at_phase_end(before, phase);
+        }
         let Some(w) = self.omega else {
             return;
         };
@@ -86,16 +117,40 @@ impl FranchiAgent {
                     j_inv * (n * avg[2] + tau),
                 ];
                 let y = self.omega_raw.unwrap_or(w);
-                self.observer
-                    .step_sampled(self.omega_raw_prev.unwrap_or(y), y, u, self.sh.dt_s);
+                if self.sh.spec.estimator.observer_k_e.is_none() {
+                    // Fast until the transient is certified over, then quiet (see
+                    // `FranchiEstimator::observer_k_e`).
+                    let e = &self.sh.spec.estimator;
+                    let certified = self.observer.error_bound(e.com_prior_m) <= e.accuracy_z_m;
+                    // Quiet only where there is noise to average: without it a quiet gain only
+                    // slows the observer, and the sampled plant's O(dt) residual grows with k_e.
+                    let noisy = self.observer.noise_std() > NOISY_SHARE * e.accuracy_z_m;
+                    let factor = if certified && noisy { QUIET_GAIN } else { FAST_GAIN };
+                    self.observer
+                        .set_gain((factor * u[0].hypot(u[1])).max(MIN_OBSERVER_GAIN));
+                }
+                self.observer.step_sampled_noisy(
+                    self.omega_raw_prev.unwrap_or(y),
+                    y,
+                    u,
+                    self.sh.dt_s,
+                    self.omega_var,
+                );
                 self.observer_steps += 1;
             }
         }
-        if phase == Phase::Track && self.zc_in_pair_frame.is_none() && self.observer_steps > 0 {
+        if phase == Phase::Track {
             if let Some(u) = pairs(edges).find_map(PairTracker::z_ij) {
                 let u = u.normalize();
-                let z = Vector2::from(self.observer.z_c());
-                self.zc_in_pair_frame = Some((z.dot(&u), perp(&u).dot(&z)));
+                let frame = |z: Vector2<f64>| (z.dot(&u), perp(&u).dot(&z));
+                if self.zc_in_pair_frame.is_none() && self.observer_steps > 0 {
+                    self.zc_in_pair_frame = Some(frame(Vector2::from(self.observer.z_c())));
+                }
+                if self.zi_in_pair_frame.is_none() {
+                    // ẑ_i of step s (it is kept at the current step k).
+                    let z_i = Rotation2::new(self.turn(self.k, s)) * self.z_i();
+                    self.zi_in_pair_frame = Some(frame(z_i));
+                }
             }
         }
         self.zc_at_s = self.z_c(edges);

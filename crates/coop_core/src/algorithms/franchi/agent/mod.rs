@@ -29,6 +29,7 @@ use crate::agent::{Agent, AgentContext, Command, Local, ProbeSpec};
 use crate::blocks::centroid::CentroidEstimator;
 use crate::blocks::consensus::metropolis_weight;
 use crate::blocks::filtered_lls::{LlsGains, ScalarLls};
+use crate::blocks::noise_level::NoiseLevel;
 use crate::blocks::push_sum::{PushSum, PushSumLink, PushSumTotals};
 use crate::blocks::zc_observer::ZcObserver;
 use crate::geom::perp;
@@ -43,10 +44,14 @@ mod geometry;
 use geometry::GEOMETRY_WINDOW_S;
 mod identify;
 mod report;
+mod vouch;
+use vouch::{Vouching, vouched};
 
 /// Where J⁻¹ and m⁻¹ sit in the team averages (each followed by its robots' count).
 const TEAM_J_INV: usize = 10;
 const TEAM_M_INV: usize = 12;
+/// The adaptive observer gain's floor (1/s): with no force yet, the observer still damps ω.
+pub const MIN_OBSERVER_GAIN: f64 = 0.5;
 /// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
 pub const MIN_OBSERVABILITY: f64 = 1e-2;
 
@@ -71,7 +76,12 @@ pub struct FranchiShared {
     silence: u64,
     /// Steps a membership change leaves the team to re-converge before identification resumes.
     settle_steps: u64,
+    /// The per-sample weight of the noise estimate ([`NOISE_TIME_S`]).
+    noise_gain: f64,
 }
+
+/// The time constant over which a robot averages its velocity noise estimate (s).
+pub const NOISE_TIME_S: f64 = 5.0;
 
 impl FranchiShared {
     /// The team's constants for a channel of `latency_rounds`, `rounds_per_step` and
@@ -101,6 +111,7 @@ impl FranchiShared {
             delay: u64::from(e.delay_for(latency_rounds, rounds_per_step, drop_prob)),
             silence: u64::from(e.silence_for(latency_rounds, rounds_per_step, drop_prob)),
             settle_steps: (e.settle_s / dt_s).round().max(1.0) as u64,
+            noise_gain: FranchiEstimator::per_sample_gain(NOISE_TIME_S, dt_s),
             gains: PairGains {
                 alpha,
                 beta: alpha * alpha / (2.0 - alpha),
@@ -221,6 +232,10 @@ pub struct FranchiAgent {
     observer_steps: u64,
     /// z_C frozen in the frame of the first pair's axis: (along, across).
     zc_in_pair_frame: Option<(f64, f64)>,
+    /// z_i frozen the same way when tracking starts ([`FranchiAgent::z_i`]).
+    zi_in_pair_frame: Option<(f64, f64)>,
+    /// The first pair's axis (unit) at the last processed step: the frame of both.
+    frame_axis: Option<Vector2<f64>>,
     zc_at_s: Option<Vector2<f64>>,
     m_lls: ScalarLls<2>,
     m_inv: Option<f64>,
@@ -231,6 +246,11 @@ pub struct FranchiAgent {
     /// That turn as a rotation, from the step it starts at: the exchange turns the estimates
     /// of that step to now with it.
     last_turn: Option<(u64, Rotation2<f64>)>,
+    /// What the robot vouches for, decided as each phase ends (`vouch.rs`).
+    vouch: Vouching,
+    /// Its estimate of its own velocity noise, and of its least-squares ω's (variance).
+    noise: NoiseLevel,
+    omega_var: f64,
 }
 
 impl FranchiAgent {
@@ -279,15 +299,20 @@ impl FranchiAgent {
             torque_cmd: StepRing::new(0.0),
             j_lls: ScalarLls::new(),
             j_inv: None,
-            observer: ZcObserver::new(e.observer_k_e, [0.0, 0.0]),
+            observer: ZcObserver::new(e.observer_k_e.unwrap_or(MIN_OBSERVER_GAIN), [0.0, 0.0]),
             observer_steps: 0,
             zc_in_pair_frame: None,
+            zi_in_pair_frame: None,
+            frame_axis: None,
             zc_at_s: None,
             m_lls: ScalarLls::new(),
             m_inv: None,
             idle_track_steps: 0,
             pending_turn: None,
             last_turn: None,
+            vouch: Vouching::default(),
+            noise: NoiseLevel::default(),
+            omega_var: 0.0,
             sh: Arc::clone(sh),
         }
     }
@@ -308,7 +333,15 @@ impl FranchiAgent {
     /// moves Σ x_i, and every x_i carries the common drift. Its mean is a team average like
     /// the others, by push-sum with running sums (drop-proof), taken in the body frame of the
     /// last restart (where the drift barely moves) and turned to now.
+    ///
+    /// Once tracking starts it is frozen in the frame of the robot's first pair axis, as ẑ_C is:
+    /// with ω^d = 0 the axes are no longer measured, every robot turns its own by its own ω̂,
+    /// and the iteration, fed with ẑ_ij and ẑ_ji that no longer agree, drifts (at σ = 0.01 m/s,
+    /// 1.5 → 5 cm over 20 s of tracking); frozen, ẑ_i only shares its own axis's heading error.
     fn z_i(&self) -> Vector2<f64> {
+        if let (Some((a, c)), Some(u), Some(s)) = (self.zi_in_pair_frame, self.frame_axis, self.s_done) {
+            return Rotation2::new(self.turn(s, self.k)) * (a * u + c * perp(&u));
+        }
         self.centroid.estimate() - self.drift_in_world
     }
 
@@ -320,9 +353,17 @@ impl FranchiAgent {
         }
     }
 
+    /// How the robot turns its estimates from one step to another: by the step's unfiltered
+    /// least-squares ω where it has one (its noise integrates to a random walk of the heading,
+    /// a tracker's lag to a bias: while ω falls from the spin to zero as tracking starts, a
+    /// 0.2 s tracker left every ẑ_i 1.5 cm behind at σ = 0.01 m/s), and the tracker's rate for
+    /// the steps ahead of the last one processed.
     fn turner(&self) -> Turner {
         Turner {
-            omega: self.omega,
+            omega: self
+                .omega_raw
+                .filter(|_| self.s_done.is_some())
+                .or(self.omega),
             rate: self.omega_filter.rate(),
             at: self.s_done,
             dt_s: self.sh.dt_s,
@@ -432,8 +473,12 @@ impl Agent for FranchiAgent {
             self.last_turn = Some((self.k, rot));
             self.body_turn = rot * self.body_turn;
         }
+        if local.step != self.k + 1 {
+            self.noise.gap();
+        }
         self.k = local.step;
         self.v_now = local.v_contact_in_world;
+        self.noise.update(self.v_now, self.sh.noise_gain);
         self.own_v.put(self.k, self.v_now);
         let mean = self.mean();
         let v_rel = self.v_now - Vector2::new(mean[0], mean[1]);
@@ -624,6 +669,8 @@ impl Agent for FranchiAgent {
             }
             self.dynamics(edges, s);
         }
+        let close = self.k % (GEOMETRY_WINDOW_S / self.sh.dt_s).round().max(1.0) as u64 == 0;
+        self.track_estimates(edges, close);
         if self.k == self.sh.restart_k || self.centroid_restart_k == Some(self.k) {
             self.restart_centroid();
         }

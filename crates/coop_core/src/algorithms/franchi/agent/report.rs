@@ -17,17 +17,16 @@ impl FranchiAgent {
             && w.is_some()
             && pairs(edges).any(|p| p.z_ij().is_some())
             && pairs(edges).all(|p| p.d_m().is_some() || p.is_excluded());
-        let obs =
-            self.observer.excitation() >= MIN_OBSERVABILITY || self.zc_in_pair_frame.is_some();
+        let v = &self.vouch;
         let mut bits = 0u32;
         for (on, b) in [
-            (kin, valid::KINEMATICS),
-            (settled && self.s_hat.is_some(), valid::SUM_Z2),
-            (settled && self.j_inv.is_some(), valid::INERTIA),
-            (settled && obs && self.zc_at_s.is_some(), valid::Z_C),
-            (settled && self.m_inv.is_some(), valid::MASS),
+            (kin && vouched(v.kinematics), valid::KINEMATICS),
+            (settled && self.s_hat.is_some() && vouched(v.geometry), valid::SUM_Z2),
+            (settled && self.j_inv.is_some() && vouched(v.inertia), valid::INERTIA),
+            (settled && self.zc_at_s.is_some() && vouched(v.z_c), valid::Z_C),
+            (settled && self.m_inv.is_some() && vouched(v.mass), valid::MASS),
             (
-                settled && phase == Phase::Track && k.is_some(),
+                settled && phase == Phase::Track && k.is_some() && vouched(v.mass),
                 valid::TRACKING,
             ),
         ] {
@@ -147,6 +146,7 @@ impl FranchiAgent {
                 at as f64 * dt
             )));
         }
+        vouch::reports(&self.vouch, &format!("{GEOMETRY_WINDOW_S} s"), out);
         if let Some(why) = &self.geometry_refused {
             out.push(Report::new(
 "kinematics_untrusted", format!(
