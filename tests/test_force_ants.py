@@ -135,3 +135,120 @@ def test_per_robot_state_and_traffic_do_not_grow_with_the_team():
     large = coop.run(fa.piano_scenario(duration_s=0.01))
     assert small.state_bytes.max() == large.state_bytes.max() == large.state_bytes.min()
     assert small.network.bytes_per_robot_step().max() == large.network.bytes_per_robot_step().max() == 0
+
+
+def _crashed_plank(robots, n=20, duration_s=40.0, t_s=10.0, noise=0.0):
+    d = fa.plank_scenario(n=n, duration_s=duration_s).to_dict()
+    d["channel"] = {"crashes": [{"robot": r, "t_s": t_s} for r in robots]}
+    if noise:
+        d["noise"] = {"velocity_std_m_s": noise}
+    return coop.run(d)
+
+
+@pytest.mark.parametrize("robots", [[3, 16], [2, 17, 4, 15], [1, 18, 3, 16, 5, 14]])
+def test_after_a_third_of_the_followers_crash_the_survivors_recount_and_reach_the_goal(robots):
+    """The survivors see the crashed robots' shares leave the total in one step and count them:
+    the speed is back at v_des (2 %, the verdict's goal), the amplification is the live team's,
+    and every number of the summary is finite. The crashed robots come in pairs i, 19 − i,
+    mirror images through the plank's centre, so the survivors still stand balanced about the
+    centre of mass (up to 6 of the 19 followers: a third)."""
+    res = _crashed_plank(robots)
+    s = summary(res)
+    n_live = 20 - len(robots)
+    assert s["count_final"] == n_live and s["robots_alive"] == n_live, s
+    assert s["speed_m_s"] == pytest.approx(0.2, rel=0.02), s
+    assert s["amplification"] == pytest.approx(n_live, rel=0.02), s
+    assert np.isfinite(s["sync_rate_per_s"]) and s["sync_rate_per_s"] > 0, s
+    goal = [g for g in res.verdict()["goals"] if g["name"] == "velocity"][0]
+    assert goal["reached"] is True, goal
+
+
+def test_survivors_unbalanced_about_the_centre_of_mass_turn_the_load_and_are_warned():
+    """One crash off-centre: counted, but the survivors' equal shares now make a torque, and
+    robots that apply no torque cannot hold the heading, and the CoM's velocity misses the goal.
+    No robot can tell (the leader holds its own point at v_des; the turn is slow): only the
+    verdict, which sees the truth, says so (``goal_missed``) — a known limit, on the page."""
+    res = _crashed_plank([3])
+    assert summary(res)["count_final"] == 19
+    codes = [w.code for w in res.warnings]
+    assert "goal_missed" in codes, codes
+
+
+def test_without_the_recount_a_stale_team_size_is_what_leaks():
+    """The same crash under velocity noise (1 mm/s): the impulse is buried in the differenced
+    noise, nobody counts, the survivors divide by 20 and the speed settles short, as the leak
+    predicts; the leader says so (``speed_short``)."""
+    res = _crashed_plank([1, 18, 3, 16, 5, 14], noise=1e-3)
+    assert summary(res)["count_final"] == 20
+    speed = float(np.linalg.norm(res.payload.twist[-200:, :2], axis=1).mean())
+    assert speed < 0.19, speed
+    assert "speed_short" in [w.code for w in res.warnings], res.warnings
+
+
+def test_a_spin_that_runs_away_is_stopped_by_the_robots_and_reported():
+    """Robots spread to the plank's ends amplify rotation (warned before the run); without the
+    guard the spin grows to ≈ 300 rad/s within 20 s. Each robot sees the velocity at its own
+    point turn past half a turn and stops pushing: the spin dies under the ground's friction."""
+    d = fa.plank_scenario("consensus", duration_s=20.0).to_dict()
+    d["robots"] = [{"attach_m": [x, y]} for y in (-0.1, 0.1) for x in np.linspace(-1.5, 1.5, 10)]
+    res = coop.run(d)
+    codes = [w.code for w in res.warnings]
+    assert "rotation_amplified" in codes and "spin_runaway" in codes, codes
+    w = res.payload.twist[:, 2]
+    assert np.abs(w).max() < 30.0 and abs(w[-1]) < 1e-3, (np.abs(w).max(), w[-1])
+    assert res.estimates["stopped"][-1].all()
+
+
+def test_the_guard_and_the_recount_leave_a_run_without_faults_alone():
+    res = coop.run(fa.plank_scenario("consensus"))
+    assert not res.estimates["stopped"].any()
+    assert (res.estimates["count"] == 20).all()
+
+
+def test_an_independent_simulation_of_the_law_agrees_with_the_run():
+    """The consensus law re-computed in numpy from each robot's recorded velocity readings
+    (``res.robots.vel``, what it measured) and the scenario alone — the reading of the total,
+    the count with its rule (an impulse of whole shares standing 6σ out of its running mean
+    square, after 1 s of it), the consensus step and the leader's steering: every live robot's
+    force agrees with the run's to 5e-12 N at every step, through a crash of 2 of 8 robots that
+    every survivor counts."""
+    d = fa.sync_scenario(8, duration_s=3.0).to_dict()
+    d["algorithm"]["steer_gain_n_per_m"] = 4.0
+    d["channel"] = {"crashes": [{"robot": 3, "t_s": 1.5}, {"robot": 6, "t_s": 1.5}]}
+    res = coop.run(d)
+    a, dt = res.scenario["algorithm"], res.scenario["dt_s"]
+    m, c = res.meta["total_mass_kg"], res.scenario["friction"]["viscous_n_s_per_m"]
+    gamma, k_s, v_des = a["sync_gain_per_s"], a["steer_gain_n_per_m"], np.asarray(a["v_des_m_s"])
+    vel, alive = res.robots.vel, res.robots.alive
+    n = res.n
+    f = res.estimates["force"][0].copy()
+    count = np.full(n, 8)
+    prev = [None] * n
+    change = [None] * n
+    jitter, samples, skip = np.zeros(n), np.zeros(n, int), np.zeros(n, bool)
+    w = dt / 1.0
+    for k in range(1, len(res.t)):
+        for i in np.nonzero(alive[k])[0]:
+            seen = m * (vel[k, i] - vel[k - 1, i]) / dt + c * vel[k - 1, i]
+            if prev[i] is not None:
+                if change[i] is not None:
+                    drop = -((seen - prev[i]) - change[i]) @ prev[i] / np.linalg.norm(prev[i])
+                    dd = drop * count[i] / np.linalg.norm(prev[i])
+                    warm = samples[i] * dt >= 1.0
+                    if warm and abs(dd - round(dd)) <= 0.25 and dd > 0.5 and drop * drop > 36 * jitter[i]:
+                        count[i] = max(count[i] - round(dd), 1)
+                        skip[i] = True
+                    elif skip[i]:
+                        skip[i] = False
+                    else:
+                        jitter[i] += w * (drop * drop - jitter[i])
+                        samples[i] += 1
+                change[i] = seen - prev[i]
+            prev[i] = seen
+            f[i] = f[i] + gamma * dt * (seen - count[i] * f[i])
+            if i == 0:
+                f[i] += k_s * (v_des - vel[k, i]) * dt
+        live = alive[k]
+        err = np.abs(res.estimates["force"][k][live] - f[live]).max()
+        assert err < 5e-12, (k, err)
+    assert (count[alive[-1]] == 6).all(), count

@@ -7,6 +7,7 @@ use crate::algorithms::{Algorithm, Footprint, Launch, Launched, Robots, Setup, T
 use crate::check::{Checked, err, finite_all, non_negative, positive, robot_id};
 use crate::error::CoreError;
 use crate::ids::{Stream, rng_for};
+use crate::verdict::{Goal, GoalMeasure, Judging};
 use crate::warning::Warning;
 use nalgebra::Vector2;
 use rand::RngExt;
@@ -84,6 +85,38 @@ impl Algorithm for ForceAntsSpec {
         w
     }
 
+    /// Nothing estimated is vouched for (the robots estimate only the team's total force, which
+    /// they act on at once). The goal, for the consensus law with steering: the load's velocity
+    /// within 2 % of v_des (relative), over the last [`GOAL_WINDOW_S`] of a run at least
+    /// [`GOAL_FROM_S`] long — the page's loops settle in 4.6 s (plank) and 6.1 s (piano), and a
+    /// counted crash re-synchronises within a second. The kinematic law has no goal it must
+    /// reach: its page predicts its speed, below v_des ((N − 1) F̄ + k_L (v_des − v) = c v).
+    fn judging(&self, _team: &Team<'_>) -> Judging {
+        let v = Vector2::from(self.v_des_m_s).norm();
+        if self.law != ForceAntsLaw::Consensus || self.steer_gain_n_per_m <= 0.0 || v <= 0.0 {
+            return Judging::default();
+        }
+        Judging {
+            checks: Vec::new(),
+            goals: vec![Goal {
+                name: "velocity",
+                what: format!(
+                    "the load's centre of mass at v_des = ({}, {}) m/s, within 2 %",
+                    self.v_des_m_s[0], self.v_des_m_s[1]
+                ),
+                measure: GoalMeasure::Velocity {
+                    v_des_m_s: self.v_des_m_s,
+                    relative: true,
+                },
+                tolerance: 0.02,
+                unit: "1",
+                from_s: GOAL_FROM_S,
+                window_s: GOAL_WINDOW_S,
+            }],
+            detection_s: 0.0,
+        }
+    }
+
     fn probes(&self, n: usize) -> Vec<ProbeSpec> {
         ForceAntsAgent::probe_specs(n)
     }
@@ -112,6 +145,11 @@ impl Algorithm for ForceAntsSpec {
         })
     }
 }
+
+/// The velocity goal is judged in runs at least this long (s)…
+const GOAL_FROM_S: f64 = 10.0;
+/// …over their last this long (s).
+const GOAL_WINDOW_S: f64 = 5.0;
 
 /// Everything the team moves: the load and the robots' own masses.
 fn moved_mass_kg(setup: &Setup<'_>) -> f64 {

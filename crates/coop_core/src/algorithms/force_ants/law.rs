@@ -60,6 +60,55 @@ pub fn consensus_step(
     f_prev_n + (total_seen_n - f_prev_n * n as f64) * (gain_per_s * dt_s)
 }
 
+/// How much of the team's force vanished in the last step, as robot i's readings show it (N):
+/// D = −(ΔS_k − ΔS_{k−1})·Ŝ_{k−1}, ΔS_k = S_i[k] − S_i[k−1], along the previous total.
+///
+/// Whatever the forces (synchronised or not), a translating team whose robots all run the law
+/// with the right count changes its total force each step by the leader's steering only
+/// (Σ_j Δf_j = γ dt (n S − N Σ_j f_j) + u dt = u dt when N = n), which moves smoothly: the change
+/// of that change is second order in dt. A robot that crash-stops takes its whole force out of
+/// the total within one step, an impulse of −Σ f_crashed; in a synchronised team every robot
+/// pushes the mean share ‖S‖/N̂ along S, so D N̂ / ‖S_{k−1}‖ counts the crashed robots — the
+/// same count at every robot, the leader included (its own force sits off the share while it
+/// steers). Zero while the total is zero.
+///
+/// Why a count is needed at all: summed over the live robots, the consensus moves the total by
+/// γ (n S − N̂ Σ f_j) = γ (n − N̂) S — zero while every robot counts the team right (N̂ = n), a
+/// leak of γ (N̂ − n) S once N̂ is stale, and the total, which integrates the leader's steering,
+/// no longer does: the speed settles at k_s v_des / (k_s + γ (N̂ − n) c) (half the goal for one
+/// robot of seven at γ = 0.5 s⁻¹, k_s = M/2, c = M·1 s⁻¹). In the steady state no follower can
+/// tell: it sees S and f_i, and "N̂ robots at S/N̂ each" reads the same to it as "n < N̂ robots,
+/// the leader carrying the rest". Only the crash itself shows, as this impulse. With every
+/// survivor counting it, N̂ = n again, the synchronised forces hold (S − N̂ f_i = 0), the total
+/// integrates the steering again and the speed returns to v_des; the law in a run without a
+/// crash is the law without the count (d never reaches half a share).
+#[must_use]
+pub fn total_drop(
+    total_now_n: &Vector2<f64>,
+    total_prev_n: &Vector2<f64>,
+    change_prev_n: &Vector2<f64>,
+) -> f64 {
+    let norm = total_prev_n.norm();
+    if norm > 0.0 {
+        -((total_now_n - total_prev_n) - change_prev_n).dot(total_prev_n) / norm
+    } else {
+        0.0
+    }
+}
+
+/// The signed angle (rad) from one velocity reading to the next, or 0 when either is slower
+/// than `min_speed_m_s` (its direction is then noise). Summed, it is the net angle the
+/// robot's point velocity has turned (exact unwrapping while a step turns it less than π).
+#[must_use]
+pub fn turn(v_prev_m_s: &Vector2<f64>, v_m_s: &Vector2<f64>, min_speed_m_s: f64) -> f64 {
+    let floor = min_speed_m_s.max(f64::MIN_POSITIVE);
+    if v_prev_m_s.norm() < floor || v_m_s.norm() < floor {
+        return 0.0;
+    }
+    let cross = v_prev_m_s.x * v_m_s.y - v_prev_m_s.y * v_m_s.x;
+    cross.atan2(v_prev_m_s.dot(v_m_s))
+}
+
 /// The kinematic target u = F̄ v / max(‖v‖, v₀).
 #[must_use]
 pub fn kinematic_target(v_m_s: &Vector2<f64>, force_n: f64, min_speed_m_s: f64) -> Vector2<f64> {
@@ -185,6 +234,77 @@ mod tests {
         }
         let expected = s0 * (1.0 - gamma * n as f64 * dt).powi(30);
         assert!(((f[1] - f[2]).norm() - expected).abs() < 1e-9 * s0);
+    }
+
+    /// A steered, synchronised team of 8: without a crash the impulse reads (almost) zero at
+    /// every step; when two robots stop pushing it reads 2 shares exactly at the step their
+    /// force leaves the total, and, once the survivors count 6, the speed returns to v_des
+    /// (with N = 8 kept, it would settle at k_s v_des / (k_s + 2 γ c)).
+    #[test]
+    fn a_crash_shows_as_whole_shares_and_the_recount_restores_the_goal() {
+        let (m, c, dt, gamma, k_s) = (10.0, 10.0, 0.01, 1.0, 5.0);
+        let v_des = Vector2::new(0.2, 0.0);
+        for recount in [true, false] {
+            let mut f = vec![Vector2::zeros(); 8];
+            let mut alive = [true; 8];
+            let mut count = 8;
+            let mut v = Vector2::zeros();
+            let (mut prev, mut change): (Option<Vector2<f64>>, Option<Vector2<f64>>) = (None, None);
+            for step in 0..6000 {
+                if step == 2000 {
+                    alive[3] = false;
+                    alive[5] = false;
+                }
+                let total: Vector2<f64> = f
+                    .iter()
+                    .zip(alive)
+                    .filter(|(_, a)| *a)
+                    .map(|(f, _)| f)
+                    .sum();
+                let v_next = v + (total - v * c) * (dt / m);
+                let seen = total_force_seen(m, c, &v_next, &v, dt);
+                if let (Some(p), Some(ch)) = (prev, change) {
+                    let d = total_drop(&seen, &p, &ch) * count as f64 / p.norm();
+                    if step == 2000 {
+                        assert!((d - 2.0).abs() < 1e-6, "{d}");
+                        if recount {
+                            count = 6;
+                        }
+                    } else if step > 100 && step != 2001 {
+                        assert!(d.abs() < 0.05, "step {step}: {d}");
+                    }
+                }
+                change = prev.map(|p| seen - p);
+                prev = Some(seen);
+                let u = steer(&v_des, &v_next, k_s);
+                for (i, fi) in f.iter_mut().enumerate() {
+                    *fi = consensus_step(fi, &seen, count, gamma, dt);
+                    if i == 0 {
+                        *fi += u * dt;
+                    }
+                }
+                v = v_next;
+            }
+            let stale = k_s * v_des.x / (k_s + 2.0 * gamma * c);
+            let want = if recount { v_des.x } else { stale };
+            assert!(
+                (v.x - want).abs() < 1e-3 * want,
+                "recount {recount}: {} vs {want}",
+                v.x
+            );
+        }
+    }
+
+    #[test]
+    fn the_turn_is_the_signed_angle_between_readings_and_nothing_near_rest() {
+        let a = turn(&Vector2::new(1.0, 0.0), &Vector2::new(0.0, 2.0), 0.01);
+        assert!((a - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let b = turn(&Vector2::new(1.0, 0.0), &Vector2::new(1.0, -1.0), 0.01);
+        assert!((b + std::f64::consts::FRAC_PI_4).abs() < 1e-12);
+        assert_eq!(
+            turn(&Vector2::new(0.001, 0.0), &Vector2::new(0.0, 1.0), 0.01),
+            0.0
+        );
     }
 
     #[test]
