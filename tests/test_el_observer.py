@@ -131,3 +131,37 @@ def test_validation_refuses_a_disconnected_graph_before_the_run():
     with pytest.raises(coop.ScenarioError) as e:
         coop.Scenario.from_dict(d).validate()
     assert e.value.field == "graph" and "connected" in e.value.reason, e.value
+
+
+@pytest.mark.parametrize("robot", [0, 3])
+def test_a_crashed_arm_is_noticed_and_the_team_stops_without_overshoot(robot):
+    """Arm ``robot`` crash-stops at 8 s, mid-move (robot 0 is the only one that knows the
+    reference). Its neighbour notices the silence within the bound derived from the channel,
+    the stop floods the team, and every survivor holds the load where it was: never more than
+    5 cm past the goal (the verdict's overshoot goal holds; it went to 3.8 m before), the move
+    unfinished and said so (``team_stopped``, and the verdict's ``goal_missed`` for the
+    position), the summary's metrics finite over the live robots."""
+    from coop.algorithms.el_observer.metrics import summary
+    from coop.paper import el_observer as el
+
+    d = el.scenario("interaction").to_dict()
+    d["channel"] = {"crashes": [{"robot": robot, "t_s": 8.0}]}
+    res = coop.run(d)
+    codes = [w.code for w in res.warnings]
+    assert "team_stopped" in codes and "goal_missed" in codes, codes
+    assert res.payload.com[:, 0].max() < 3.0 + 0.05
+    goals = {g["name"]: g["reached"] for g in res.verdict()["goals"]}
+    assert goals == {"position": False, "overshoot": True}, goals
+    # It stopped: over the last second the load creeps (≈ 5 mm/s measured) back towards where
+    # the survivors' estimates put the stop, never at the move's speed (0.44 m/s at its peak).
+    assert np.abs(res.payload.twist[-1000:, 0]).max() < 1e-2
+    s = summary(res)
+    assert np.isfinite(s["task_err_final_m"]) and np.isfinite(s["observer_err_final"]), s
+
+
+def test_a_run_without_faults_reaches_both_goals():
+    from coop.paper import el_observer as el
+
+    res = coop.run(el.scenario("interaction"))
+    assert {g["name"]: g["reached"] for g in res.verdict()["goals"]} == {"position": True, "overshoot": True}
+    assert "team_stopped" not in [w.code for w in res.warnings]

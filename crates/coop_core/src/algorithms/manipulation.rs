@@ -118,3 +118,66 @@ impl TruthSource for ManipulatorTruth {
         acc.extend(r.acc);
     }
 }
+
+/// Steps without a message after which a manipulator takes a neighbour to have crashed: the
+/// rule of franchi's `silence_for` — a live neighbour is silent for r rounds with probability
+/// p^r (p the drop probability), r chosen so that p^r ≤ 10⁻¹², plus the latency and one step
+/// of margin; without drops the latency and three steps.
+#[must_use]
+pub fn silence_steps(rounds_per_step: u32, channel: &crate::net::ChannelModel) -> u64 {
+    let r = f64::from(rounds_per_step.max(1));
+    let p = channel.drop_prob;
+    let quiet_rounds = if p > 0.0 && p < 1.0 {
+        ((1e-12f64).ln() / p.ln()).ceil()
+    } else {
+        2.0 * r
+    };
+    let steps = ((quiet_rounds + f64::from(channel.latency_rounds)) / r).ceil() + 1.0;
+    steps.clamp(3.0, 1e9) as u64
+}
+
+/// The goals of a rest-to-rest move of the load point `point` (what both manipulator methods
+/// are asked): within 5 cm of the move's end from [`SETTLE_S`] after it ends to the end of the
+/// run, and never past the end by more than 5 cm along the move.
+#[must_use]
+pub fn move_goals(
+    r: &super::el_observer::MoveSpec,
+    point: crate::verdict::LoadPoint,
+) -> Vec<crate::verdict::Goal> {
+    use crate::verdict::{Goal, GoalMeasure};
+    let to = [r.to[0], r.to[1]];
+    vec![
+        Goal {
+            name: "position",
+            what: format!(
+                "the load point within 5 cm of ({}, {}) m once the move has ended",
+                to[0], to[1]
+            ),
+            measure: GoalMeasure::Position { point, to_m: to },
+            tolerance: 0.05,
+            unit: "m",
+            from_s: r.t0_s + r.duration_s + SETTLE_S,
+            window_s: f64::INFINITY,
+        },
+        Goal {
+            name: "overshoot",
+            what: format!(
+                "the load point never more than 5 cm past ({}, {}) m along the move",
+                to[0], to[1]
+            ),
+            measure: GoalMeasure::Overshoot {
+                point,
+                from_m: [r.from[0], r.from[1]],
+                to_m: to,
+            },
+            tolerance: 0.05,
+            unit: "m",
+            from_s: 0.0,
+            window_s: f64::INFINITY,
+        },
+    ]
+}
+
+/// The load point is judged at its goal from this long after the move ends (s): the
+/// reproductions' arms settle within 1 s of the septic law's end.
+pub const SETTLE_S: f64 = 2.0;

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -33,20 +34,26 @@ def el_observer_errors(res: Any) -> dict[str, np.ndarray]:
     pos_d, vel_d, _ = arms.reference(res)
     truth = arms.load_point(res)
     x_hat = res.estimates["x_hat"].reshape(len(res.t), n, n, 3)
-    observer = np.sqrt(((x_hat - truth[:, None, None, :]) ** 2).sum(axis=(1, 2, 3)))
+    # Over the live robots: a crashed robot's probes read NaN (nansum and nanmean leave it out).
+    observer = np.sqrt(np.nansum((x_hat - truth[:, None, None, :]) ** 2, axis=(1, 2, 3)))
     kinematic = alg["mode"] == "kinematic"
     m = 3 * n if kinematic else 3
     zeta_d = np.zeros((len(res.t), m))
     zeta_d[:, :3] = vel_d + k_c * pos_d
     zeta = res.estimates["zeta"][:, :, :m]
-    reference = np.linalg.norm(zeta - zeta_d[:, None, :], axis=2).max(axis=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        reference = np.nanmax(np.linalg.norm(zeta - zeta_d[:, None, :], axis=2), axis=1)
     centroid = np.linalg.norm(res.payload.com - pos_d[:, :2], axis=1)
     twist = res.payload.twist
     task_vel = np.linalg.norm(twist - vel_d, axis=1)
     x = res.estimates["x"]
-    parts = [x.mean(axis=1)[:, :2] - pos_d[:, :2]]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        parts = [np.nanmean(x, axis=1)[:, :2] - pos_d[:, :2]]
     if kinematic:
-        parts.append(np.diff(x[:, :, :2], axis=1).reshape(len(res.t), -1))
+        # The relative task between live robots only (a crashed robot's reading is NaN).
+        parts.append(np.nan_to_num(np.diff(x[:, :, :2], axis=1)).reshape(len(res.t), -1))
     task_vec = np.concatenate(parts, axis=1)
     h_int = arms.internal_wrench(res)
     want = np.asarray(alg.get("internal_wrench_desired") or [[0.0, 0.0, 0.0]] * n, float)

@@ -41,6 +41,10 @@ pub struct ElObserverConfig {
     /// The load's mass and inertia about p_o as the robot knows them.
     pub object_mass_kg: f64,
     pub object_inertia_kg_m2: f64,
+    /// Steps without a message after which a neighbour is taken to have crashed (derived from
+    /// the channel like franchi's `silence_for`: a live neighbour is that silent with
+    /// probability ≤ 10⁻¹²).
+    pub silence_steps: u64,
 }
 
 /// The robot's kinematics at one reading, at the load point (option V of the equations page).
@@ -94,6 +98,16 @@ pub struct ElObserverAgent {
     s: Vec<f64>,
     s_dot: Vec<f64>,
     x_hat_dot: Vec<f64>,
+    /// The step of the current reading, and the step each neighbour was last heard at.
+    step: u64,
+    last_heard: Vec<u64>,
+    /// The team has stopped (a neighbour fell silent here, or a neighbour said so): the robot
+    /// holds the load where it is.
+    stopped: bool,
+    /// Whether this robot saw the silence itself (else it heard of it), and whether its
+    /// reference is frozen where the team stopped.
+    saw_silence: bool,
+    frozen: bool,
 }
 
 /// A planar arm's joint-limit criterion (50) has no limits to keep away from: the planar
@@ -136,7 +150,30 @@ impl ElObserverAgent {
             s: vec![0.0; m],
             s_dot: vec![0.0; m],
             x_hat_dot: vec![0.0; 3 * cfg.n],
+            step: 0,
+            last_heard: vec![0; ctx.neighbors.len()],
+            stopped: false,
+            saw_silence: false,
+            frozen: false,
             cfg,
+        }
+    }
+
+    /// A neighbour silent for more than `silence_steps` has crashed: what it last said no longer
+    /// counts (its ζ and x̂ would pull the survivors' estimates to a dead robot's values for
+    /// good), and the team stops. Why stop rather than go on: the reference is known to the
+    /// leaders only, and the survivors' laws are written for N arms carrying the load (the
+    /// internal-force share (38) divides by N, the task (46)–(49) names every arm); a crashed
+    /// arm stays on the load, limp. Holding the load where it is, is what every survivor can do
+    /// from what it knows, and it says so.
+    fn watch_neighbours(&mut self) {
+        for k in 0..self.neighbors.len() {
+            let silent = self.step.saturating_sub(self.last_heard[k]);
+            if silent > self.cfg.silence_steps && self.heard[k].is_some() {
+                self.heard[k] = None;
+                self.stopped = true;
+                self.saw_silence = true;
+            }
         }
     }
 
@@ -238,6 +275,7 @@ impl Agent for ElObserverAgent {
     /// law alike.
     fn sense(&mut self, _edges: &mut [()], local: &Local) {
         self.t_s = local.t_s;
+        self.step = local.step;
         self.sense = local.arm;
         self.kin = local
             .arm
@@ -258,6 +296,8 @@ impl Agent for ElObserverAgent {
         for (from, msg) in inbox.iter() {
             if let Ok(k) = self.neighbors.binary_search(&from) {
                 if msg.x_hat.len() == self.x_hat.len() && msg.zeta.len() == self.m() {
+                    self.last_heard[k] = self.step;
+                    self.stopped |= msg.stop;
                     // Reuse the neighbour's buffers: no allocation once every one was heard.
                     match &mut self.heard[k] {
                         Some(h) => h.clone_from(msg),
@@ -269,6 +309,7 @@ impl Agent for ElObserverAgent {
         if round > 0 {
             return;
         }
+        self.watch_neighbours();
         let (Some(sense), Some(x)) = (self.sense, self.kin.as_ref().map(|k| k.x)) else {
             return;
         };
@@ -300,6 +341,20 @@ impl Agent for ElObserverAgent {
         // (18): ⁱγ = ⁱζ − k_c J_σ ⁱx̂ and ⁱv = J_σ† ⁱγ; (17): ⁱx̂̇.
         let mut sigma = vec![0.0; m];
         task::apply(self.cfg.mode, &self.x_hat, &mut sigma);
+        if self.stopped && !self.frozen {
+            // Stopped: the reference is where the team is when it learns of the stop, at rest
+            // (ⁱζ = k_c σ(ⁱx̂) held, ⁱζ̇ = 0): ⁱγ = k_c (σ_stop − σ(ⁱx̂)) then servoes the load
+            // back to that point, as a reference that ended there would.
+            for (z, s) in self.reference.zeta.iter_mut().zip(&sigma) {
+                *z = g.k_c * s;
+            }
+            self.reference.zeta_dot.fill(0.0);
+            self.frozen = true;
+        }
+        if self.frozen {
+            self.s.fill(0.0);
+            self.s_dot.fill(0.0);
+        }
         let gamma: Vec<f64> = (0..m)
             .map(|c| self.reference.zeta[c] - g.k_c * sigma[c])
             .collect();
@@ -328,9 +383,14 @@ impl Agent for ElObserverAgent {
             .map(|c| self.reference.zeta_dot[c] - g.k_c * sigma_dot[c])
             .collect();
         task::inverse_block(self.cfg.mode, n, &gamma_dot, i, &mut self.w_dot);
+        if self.stopped {
+            self.w_dot = [0.0; 3];
+        }
         // Integrate and tell the neighbours.
         let dt = self.dt_s;
-        self.reference.step(&self.s, &self.s_dot, dt);
+        if !self.frozen {
+            self.reference.step(&self.s, &self.s_dot, dt);
+        }
         for (x, xd) in self.x_hat.iter_mut().zip(&self.x_hat_dot) {
             *x += dt * xd;
         }
@@ -338,6 +398,7 @@ impl Agent for ElObserverAgent {
             x_hat: self.x_hat.clone(),
             zeta: self.reference.zeta.clone(),
             zeta_dot: self.reference.zeta_dot.clone(),
+            stop: self.stopped,
         });
     }
 
@@ -381,16 +442,24 @@ impl Agent for ElObserverAgent {
                 // (38): ĥ_int,i = h_i − (h_i + θ_i)/N; (41): u_f = k_f ∫ h̃_int.
                 let share = (h_i + self.theta) / n;
                 self.h_int_hat = h_i - share;
-                let h_d = Vector3::from(self.cfg.internal_wrench_desired);
-                let h_err = h_d - self.h_int_hat;
-                let u_f = Vector3::from(self.u_f);
-                x_r_dot += u_f;
-                x_r_ddot += g.k_f * h_err;
-                // (43): the motion share, the desired internal wrench and k_f u_f.
-                dtau_wrench = share + h_d + g.k_f * u_f;
-                h_err_plus = h_err + g.k_f * u_f;
-                for c in 0..3 {
-                    self.u_f[c] += dt * g.k_f * h_err[c];
+                if self.stopped {
+                    // Stopped: the squeeze is let go (with an arm limp on the load the
+                    // survivors' desired wrenches no longer sum to zero, and the force integral
+                    // (41) would drive the load to wherever it stops balancing); each arm carries
+                    // its share of the motion only.
+                    dtau_wrench = share;
+                } else {
+                    let h_d = Vector3::from(self.cfg.internal_wrench_desired);
+                    let h_err = h_d - self.h_int_hat;
+                    let u_f = Vector3::from(self.u_f);
+                    x_r_dot += u_f;
+                    x_r_ddot += g.k_f * h_err;
+                    // (43): the motion share, the desired internal wrench and k_f u_f.
+                    dtau_wrench = share + h_d + g.k_f * u_f;
+                    h_err_plus = h_err + g.k_f * u_f;
+                    for c in 0..3 {
+                        self.u_f[c] += dt * g.k_f * h_err[c];
+                    }
                 }
             }
         }
@@ -467,6 +536,16 @@ impl Agent for ElObserverAgent {
     }
 
     fn report(&self, _edges: &[()], out: &mut Vec<Report>) {
+        if self.stopped {
+            out.push(Report::new(
+                "team_stopped",
+                format!(
+                    "a robot of the team fell silent for more than {} steps (a crash) and the team \
+                     stopped: it holds the load where it was, and the move was not finished",
+                    self.cfg.silence_steps
+                ),
+            ));
+        }
         if self.singular_steps > 0 {
             out.push(Report::new(
 "jacobian_singular", format!(

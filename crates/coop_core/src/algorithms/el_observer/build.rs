@@ -18,6 +18,7 @@ use crate::geom::Pose2;
 use crate::graph::CommGraph;
 use crate::plant::manipulator::ManipulatorMount;
 use crate::record::{TruthColumn, TruthSource};
+use crate::verdict::{Judging, LoadPoint};
 use crate::warning::Warning;
 use nalgebra::{DMatrix, Vector2};
 
@@ -40,6 +41,22 @@ impl Algorithm for ElObserverSpec {
 
     fn probes(&self, n: usize) -> Vec<ProbeSpec> {
         ElObserverAgent::probe_specs(n)
+    }
+
+    /// The task's goals (the load point, its centre of mass, at the move's end, and no
+    /// overshoot: [`manipulation::move_goals`]); no estimate is vouched for. A robot notices a
+    /// crash within its silence bound, and the stop crosses the team in at most n − 1 rounds.
+    fn judging(&self, team: &Team<'_>) -> Judging {
+        let r = team.rounds_per_step.max(1);
+        let steps = manipulation::silence_steps(r, team.channel)
+            + u64::from(team.n.saturating_sub(1) + team.channel.latency_rounds)
+                .div_ceil(u64::from(r))
+            + 1;
+        Judging {
+            checks: Vec::new(),
+            goals: manipulation::move_goals(&self.reference, LoadPoint::Com),
+            detection_s: steps as f64 * team.dt_s,
+        }
     }
 
     /// Every robot keeps (and every message carries) an estimate of the whole team: 3N numbers
@@ -107,6 +124,7 @@ pub fn config(setup: &Setup<'_>, spec: &ElObserverSpec, i: usize) -> ElObserverC
         object_inertia_kg_m2: spec
             .object_inertia_kg_m2
             .unwrap_or(setup.load.inertia_kg_m2),
+        silence_steps: manipulation::silence_steps(setup.rounds_per_step, setup.channel),
     }
 }
 
