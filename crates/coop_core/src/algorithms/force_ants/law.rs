@@ -245,7 +245,7 @@ mod tests {
         let (m, c, dt, gamma, k_s) = (10.0, 10.0, 0.01, 1.0, 5.0);
         let v_des = Vector2::new(0.2, 0.0);
         for recount in [true, false] {
-            let mut f = vec![Vector2::zeros(); 8];
+            let mut f = [Vector2::zeros(); 8];
             let mut alive = [true; 8];
             let mut count = 8;
             let mut v = Vector2::zeros();
