@@ -45,11 +45,12 @@ def still():
 @pytest.fixture(scope="module")
 def fr():
     """franchi with short phases (z_C estimates from t ≈ 13.5 s), lossy links, a scheduled
-    link failure and a crash, sampled every 0.5 s: 45 samples."""
+    link failure (for good: a link that comes back makes the team identify again) and a crash,
+    sampled every 0.5 s: 45 samples."""
     sc = franchi.scenario(6, 0.0, phases={"spin_s": 10.0, "inertia_s": 3.0, "observe_s": 5.0, "mass_s": 2.0})
     sc = sc.replace(duration_s=22.0, record=coop.Record(every=50, channels=["payload", "robots", "forces", "estimates",
                                                                             "network"]),
-                    channel=coop.Channel(drop_prob=0.2, link_failures=[coop.LinkFailure(0, 2, 5.0, 9.0)],
+                    channel=coop.Channel(drop_prob=0.2, link_failures=[coop.LinkFailure(0, 2, 5.0, 30.0)],
                                          crashes=[coop.Crash(4, 15.0)]))
     return coop.run(sc)
 

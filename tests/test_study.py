@@ -146,7 +146,8 @@ def test_a_directory_resumes_and_holds_the_table_and_results(tmp_path, monkeypat
     out = tmp_path / "study"
     first = small().run(out=out, save_results=True)
     t = pd.read_parquet(out / "table.parquet")
-    assert np.array_equal(t["z_C_err_m"].to_numpy(), first.table()["z_C_err_m"].to_numpy())
+    # NaN where no robot of a run holds a z_C estimate: equal as NaN.
+    np.testing.assert_array_equal(t["z_C_err_m"].to_numpy(), first.table()["z_C_err_m"].to_numpy())
     assert len(list((out / "runs").glob("*.json"))) == 8 and len(list((out / "runs").glob("*.npz"))) == 8
     assert json.loads((out / "study.json").read_text())["runs"][3]["run"] == first.runs[3].key
     # The results are read back lazily and are the runs' own.
@@ -157,7 +158,7 @@ def test_a_directory_resumes_and_holds_the_table_and_results(tmp_path, monkeypat
     monkeypatch.setattr(execute, "run_one", lambda d, *a: (calls.append(d["seed"]), real(d, *a))[1])
     again = small().run(out=out, save_results=True)
     assert calls == [] and all(r.status == "cached" for r in again.rows)
-    assert np.array_equal(again.table()["z_C_err_m"].to_numpy(), t["z_C_err_m"].to_numpy())
+    np.testing.assert_array_equal(again.table()["z_C_err_m"].to_numpy(), t["z_C_err_m"].to_numpy())
     (out / "runs" / f"{first.runs[6].key}.json").unlink()
     small().run(out=out, save_results=True)
     assert calls == [first.runs[6].params["seed"]]

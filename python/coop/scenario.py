@@ -87,11 +87,17 @@ def Noise(velocity_std_m_s: float = 0.0, force_std_n: float = 0.0, joint_pos_std
             "wrench_std": _number("noise.wrench_std", wrench_std)}
 
 
-def LinkFailure(a: int, b: int, t0_s: float, t1_s: float) -> dict:
-    """Edge {a, b} down in both directions over [t0_s, t1_s]."""
+def LinkFailure(a: int, b: int, t0_s: float, t1_s: float, direction: str = "both") -> dict:
+    """Edge {a, b} down over [t0_s, t1_s]: in both directions, or one way (``direction="a_to_b"``:
+    what a sends b is lost, b still reaches a; ``"b_to_a"`` the other way)."""
     f = "channel.link_failures"
-    return {"a": _whole(f"{f}.a", a), "b": _whole(f"{f}.b", b), "t0_s": _number(f"{f}.t0_s", t0_s),
-            "t1_s": _number(f"{f}.t1_s", t1_s)}
+    d: dict[str, Any] = {"a": _whole(f"{f}.a", a), "b": _whole(f"{f}.b", b), "t0_s": _number(f"{f}.t0_s", t0_s),
+                         "t1_s": _number(f"{f}.t1_s", t1_s)}
+    if direction not in ("both", "a_to_b", "b_to_a"):
+        raise ScenarioError(f"{f}.direction", f"must be 'both', 'a_to_b' or 'b_to_a', got {direction!r}")
+    if direction != "both":
+        d["direction"] = direction
+    return d
 
 
 def Crash(robot: int, t_s: float) -> dict:

@@ -122,7 +122,7 @@ fn wire_roundtrip_changes_nothing() {
 /// graph whose ids scatter neighbours, serial or parallel.
 #[test]
 fn memory_order_changes_nothing() {
-    use coop_core::net::{Crash, LinkFailure};
+    use coop_core::net::{Crash, LinkDirection, LinkFailure};
     use coop_core::scenario::{Locality, Plan};
     let mut franchi = common::franchi(20, 0.01, 3);
     franchi.duration_s = 30.0;
@@ -140,6 +140,7 @@ fn memory_order_changes_nothing() {
         b,
         t0_s: 3.0,
         t1_s: 4.0,
+        direction: LinkDirection::Both,
     }];
     let mut scattered = noisy_consensus(2, 3);
     scattered.graph = GraphSpec::Circulant { offsets: vec![97] };

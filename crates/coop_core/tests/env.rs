@@ -5,7 +5,7 @@
 mod common;
 
 use coop_core::algorithms::python::PythonSpec;
-use coop_core::net::{ChannelModel, Crash, LinkFailure};
+use coop_core::net::{ChannelModel, Crash, LinkDirection, LinkFailure};
 use coop_core::record::Col;
 use coop_core::scenario::{AlgorithmSpec, GraphSpec, NoiseSpec, Plan, ScenarioSpec};
 use coop_core::sim::env::{Actions, Buffers, EnvBatch, Messages, Observations, StepInfo};
@@ -124,6 +124,7 @@ fn a_consensus_policy_reproduces_the_built_in_run_through_a_lossy_channel() {
                 b: 2,
                 t0_s: 0.2,
                 t1_s: 0.6,
+                direction: LinkDirection::Both,
             }],
             ..ChannelModel::default()
         },

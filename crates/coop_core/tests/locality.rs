@@ -182,8 +182,8 @@ fn wire_failures_are_reported_once_and_accounted() {
 /// drops everything on that edge, both ways, for exactly its window.
 #[test]
 fn byte_budget_and_link_failure() {
-    use coop_core::net::LinkFailure;
     use coop_core::net::wire::envelope_len;
+    use coop_core::net::{LinkDirection, LinkFailure};
     let per_msg = envelope_len(10) as u64; // u64::MAX is a 10-byte varint
     let model = ChannelModel {
         byte_budget_per_round: Some(2 * per_msg),
@@ -192,6 +192,7 @@ fn byte_budget_and_link_failure() {
             b: 1,
             t0_s: 1.0,
             t1_s: 1.95,
+            direction: LinkDirection::Both,
         }],
         ..Default::default()
     };

@@ -5,7 +5,7 @@ use arbitrary::Arbitrary;
 use coop_core::error::GraphError;
 use coop_core::graph::CommGraph;
 use coop_core::ids::RobotId;
-use coop_core::net::{ChannelModel, Crash, LinkFailure};
+use coop_core::net::{ChannelModel, Crash, LinkDirection, LinkFailure};
 use std::collections::BTreeSet;
 
 /// Robot ids in edge lists and send targets are drawn from `0..ID_SPACE`, so some are unknown.
@@ -165,6 +165,7 @@ pub(super) fn build_setup(case: &Case) -> Setup {
                     b: u32::from(b % ID_SPACE),
                     t0_s,
                     t1_s: t0_s + f64::from(d % 16) * FAULT_TICK_S,
+                    direction: LinkDirection::Both,
                 }
             })
             .collect(),

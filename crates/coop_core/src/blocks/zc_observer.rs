@@ -317,8 +317,12 @@ mod tests {
             finals.push(nalgebra::Vector2::from(obs.z_c()) - x.xy());
             predicted = obs.noise_std();
         }
-        let spread = (finals.iter().map(|e| e.norm_squared()).sum::<f64>() / finals.len() as f64).sqrt();
-        assert!((spread / predicted - 1.0).abs() < 0.25, "spread {spread}, predicted {predicted}");
+        let spread =
+            (finals.iter().map(|e| e.norm_squared()).sum::<f64>() / finals.len() as f64).sqrt();
+        assert!(
+            (spread / predicted - 1.0).abs() < 0.25,
+            "spread {spread}, predicted {predicted}"
+        );
     }
 
     #[test]

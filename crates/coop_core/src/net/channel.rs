@@ -4,7 +4,7 @@ use crate::check::{Checked, err, finite, non_negative, robot_id};
 use crate::ids::RobotId;
 use serde::{Deserialize, Serialize};
 
-/// Edge {a, b} is down (both directions) for t in [t0_s, t1_s].
+/// Edge {a, b} is down for t in [t0_s, t1_s]: in both directions, or in one (`direction`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinkFailure {
@@ -12,6 +12,40 @@ pub struct LinkFailure {
     pub b: RobotId,
     pub t0_s: f64,
     pub t1_s: f64,
+    /// Which way messages are lost (default: both).
+    #[serde(default, skip_serializing_if = "LinkDirection::is_both")]
+    pub direction: LinkDirection,
+}
+
+/// The directions a [`LinkFailure`] silences.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum LinkDirection {
+    #[default]
+    Both,
+    /// Only what a sends to b is lost (b no longer hears a; a still hears b).
+    AToB,
+    /// Only what b sends to a is lost.
+    BToA,
+}
+
+impl LinkDirection {
+    #[must_use]
+    pub fn is_both(&self) -> bool {
+        *self == LinkDirection::Both
+    }
+
+    /// Whether messages from `a` to `b` (`forward`) or from `b` to `a` are lost.
+    #[must_use]
+    pub fn silences(&self, forward: bool) -> bool {
+        match self {
+            LinkDirection::Both => true,
+            LinkDirection::AToB => forward,
+            LinkDirection::BToA => !forward,
+        }
+    }
 }
 
 /// Robot `robot` stops for good at `t_s`: it no longer senses, sends or acts (it applies no

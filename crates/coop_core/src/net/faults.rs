@@ -43,8 +43,8 @@ impl Faults {
         if !model.link_failures.is_empty() {
             let mut per: Vec<Vec<(u32, f64, f64)>> = vec![Vec::new(); n];
             for f in &model.link_failures {
-                for (a, b) in [(f.a, f.b), (f.b, f.a)] {
-                    if a as usize >= n || b as usize >= n {
+                for (a, b, forward) in [(f.a, f.b, true), (f.b, f.a, false)] {
+                    if a as usize >= n || b as usize >= n || !f.direction.silences(forward) {
                         continue;
                     }
                     let p = layout.pos_of(a);

@@ -15,7 +15,7 @@ mod topology;
 pub mod wire;
 
 pub use accounting::NetCounters;
-pub use channel::{ChannelModel, Crash, LinkFailure};
+pub use channel::{ChannelModel, Crash, LinkDirection, LinkFailure};
 pub use mailbox::{Inbox, InboxIter, Outbox};
 pub use message::{Message, encoded_len};
 pub use router::{RoundView, Router, UnitPort};

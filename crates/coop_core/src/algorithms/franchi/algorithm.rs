@@ -103,6 +103,10 @@ fn validate(f: &FranchiSpec, team: &Team<'_>) -> Checked {
         x.spin_gain_n_s_m,
     )?;
     positive(&format!("{a}.excitation.spin_speed_m_s"), x.spin_speed_m_s)?;
+    non_negative(
+        &format!("{a}.excitation.spin_gain_doubling_s"),
+        x.spin_gain_doubling_s,
+    )?;
     finite(
         &format!("{a}.excitation.inertia_torque_n_m"),
         x.inertia_torque_n_m,

@@ -56,6 +56,26 @@ pub fn spin_force(
     gain_n_s_m * g * v_rel_in_world
 }
 
+/// Spin-up from relative velocities only: f_i = k_s g Σ_j w_ij (v_Ci − v_Cj), with symmetric
+/// weights w_ij = w_ji (Metropolis) and both ends using the same step's samples. Every edge
+/// then adds w_ij ż_ij at one end and −w_ij ż_ij at the other: the team's net force is zero
+/// exactly, whatever the graph, with no team average to wait for; its torque about the centroid
+/// is Σ_edges w_ij (z_ij^⊥)ᵀ (ω z_ij^⊥) = ω Σ_edges w_ij ‖z_ij‖² > 0 times k_s g: positive feedback
+/// on ω while g > 0, with the sign ω started with. `g` is the common gain factor (see
+/// [`spin_gain_factor`]); `sum` is Σ_j w_ij ż_ij.
+#[must_use]
+pub fn spin_force_relative(gain_n_s_m: f64, g: f64, sum: &Vector2<f64>) -> Vector2<f64> {
+    gain_n_s_m * g * sum
+}
+
+/// g = 1 − (ω̂/ω_t)², clamped to [−1, 1]: the spin grows until |ω| = ω_t and is held there. A
+/// function of ω̂ alone, which every robot measures of the same body, so that the robots' factors
+/// agree and the net force stays zero near the target too (per-robot factors would not cancel).
+#[must_use]
+pub fn spin_gain_factor(omega_rad_s: Option<f64>, target_rad_s: f64) -> f64 {
+    omega_rad_s.map_or(1.0, |w| (1.0 - (w / target_rad_s).powi(2)).clamp(-1.0, 1.0))
+}
+
 /// The spin hold τ_h = c (ω_ref − ω) of the phases after the spin (N·m).
 #[must_use]
 pub fn hold_torque_n_m(gain_n_m_s: f64, omega_ref_rad_s: f64, omega_rad_s: f64) -> f64 {
@@ -68,6 +88,42 @@ mod tests {
 
     /// Summing f_i over a team and taking moments about the centre of mass gives exactly
     /// m u_C and J u_ω (the slides' proof, numerically, for an asymmetric team).
+    /// Any graph, any weights that are symmetric: the relative spin-up law sums to zero force,
+    /// and its torque about the centroid is ω k_s g Σ_edges w ‖z_ij‖².
+    #[test]
+    fn the_relative_spin_law_has_zero_net_force_and_positive_torque() {
+        let z = [
+            Vector2::new(0.5, 0.1),
+            Vector2::new(-0.3, 0.4),
+            Vector2::new(-0.2, -0.6),
+            Vector2::new(0.4, -0.3),
+            Vector2::new(0.05, 0.02),
+        ];
+        let edges = [(0, 1), (1, 2), (2, 3), (3, 0), (0, 4), (2, 4)];
+        let w = 0.3;
+        let v_g = Vector2::new(0.07, -0.02);
+        let v = |i: usize| v_g + w * perp(&z[i]);
+        let weight = |a: usize, b: usize| 1.0 / (1.0 + (a + b) as f64);
+        let (mut force, mut torque, mut expect) = (Vector2::zeros(), 0.0, 0.0);
+        for i in 0..z.len() {
+            let mut sum = Vector2::zeros();
+            for &(a, b) in &edges {
+                if a == i || b == i {
+                    let j = if a == i { b } else { a };
+                    sum += weight(a, b) * (v(i) - v(j));
+                }
+            }
+            let f = spin_force_relative(0.5, 0.8, &sum);
+            force += f;
+            torque += perp(&z[i]).dot(&f);
+        }
+        for &(a, b) in &edges {
+            expect += 0.5 * 0.8 * w * weight(a, b) * (z[a] - z[b]).norm_squared();
+        }
+        assert!(force.norm() < 1e-15);
+        assert!((torque - expect).abs() < 1e-14 && torque > 0.0);
+    }
+
     #[test]
     fn the_law_produces_the_commanded_accelerations() {
         let contacts = [

@@ -155,6 +155,16 @@ impl Schedule {
             self.len -= 1;
         }
         match key.repeat_phase() {
+            // After the spin phase (a link came back: the kinematics are the whole team's to
+            // learn again), a whole spin after the window.
+            Phase::Spin if t_at >= p.spin_s => {
+                self.push(Segment::Settle { from: at });
+                self.push(Segment::Normal {
+                    from: resume,
+                    base_step: resume,
+                    base_t_s: 0.25 * dt_s,
+                });
+            }
             Phase::Spin => {
                 // Spin on until the window is over (never shorter than planned).
                 let latest = p.spin_s - settle_steps as f64 * dt_s;
@@ -253,6 +263,29 @@ mod tests {
         for step in 0..700u64 {
             assert_eq!(early.at(&p, dt, step).0, Phase::at(&p, step as f64 * dt).0);
         }
+    }
+
+    #[test]
+    fn a_merge_after_the_spin_settles_then_spins_again_from_the_start() {
+        let (p, dt) = (phases(), 0.01);
+        let mut s = Schedule::new();
+        let resume = s.adopt(
+            &FaultKey {
+                epoch: 1,
+                at_step: 450,
+                repeat: Phase::Spin as u8,
+            },
+            &p,
+            dt,
+            50,
+        );
+        assert_eq!(s.at(&p, dt, 449).0, Phase::Mass);
+        assert_eq!(s.at(&p, dt, 450).0, Phase::Settle);
+        assert_eq!(s.at(&p, dt, resume).0, Phase::Spin);
+        // A whole spin (2 s), then the rest.
+        assert_eq!(s.at(&p, dt, resume + 199).0, Phase::Spin);
+        assert_eq!(s.at(&p, dt, resume + 201).0, Phase::Inertia);
+        assert_eq!(s.at(&p, dt, resume + 501).0, Phase::Track);
     }
 
     #[test]

@@ -34,7 +34,39 @@ pub struct FranchiMsg {
     /// excites nothing), so what the others fit would miss its forces: flooded, and every
     /// robot then stops identifying.
     pub unfit: bool,
+    /// The step from which the spin-up gain is held (the smallest heard; `u32::MAX`: not yet).
+    /// Fixed width ([`Fixed`]), as the ids below: a message's size must not depend on the time,
+    /// the ids or n.
+    pub spin_frozen: Fixed,
+    /// Up to [`DROPPED`] neighbours the sender no longer hears (`u32::MAX`: none): a neighbour
+    /// that still hears the sender drops the link too, so that no link is one-sided.
+    pub dropped: [Fixed; DROPPED],
+    /// The smallest robot id the sender reaches in the current window (its low byte:
+    /// `reach_window`) through every live link, and through the links whose z_ij is known: if
+    /// the two differ anywhere, the links with a direction do not connect the team.
+    pub reach: [Fixed; 2],
+    pub reach_window: u8,
 }
+
+/// A u32 sent as its four little-endian bytes (postcard writes a u32 as a varint, whose length
+/// depends on the value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Fixed(pub [u8; 4]);
+
+impl Fixed {
+    #[must_use]
+    pub fn of(v: u32) -> Self {
+        Self(v.to_le_bytes())
+    }
+
+    #[must_use]
+    pub fn get(self) -> u32 {
+        u32::from_le_bytes(self.0)
+    }
+}
+
+/// Neighbours a message can name as no longer heard.
+pub const DROPPED: usize = 2;
 
 /// The full step a low byte refers to, for a receiver at step `now` (messages are never more
 /// than 255 steps old: the router's latency is bounded far below that).
@@ -60,11 +92,16 @@ mod tests {
             fault: FaultKey::default(),
             min_id: 3,
             unfit: false,
+            spin_frozen: Fixed::of(u32::MAX),
+            dropped: [Fixed::of(u32::MAX); DROPPED],
+            reach: [Fixed::of(3); 2],
+            reach_window: 0,
         };
-        // Varints: degree, the key's three fields and min_id take one byte each here; a bool one.
+        // Varints: degree, the key's three fields and min_id take one byte each here; a bool one;
+        // the fixed-width fields four bytes each, whatever their value.
         assert_eq!(
             crate::net::encoded_len(&m),
-            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8 + 3 + 1 + 1
+            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8 + 3 + 1 + 1 + 4 + 4 * DROPPED + 4 * 2 + 1
         );
         for now in [0u64, 5, 255, 256, 1000, 70_000] {
             for back in 0..5u64.min(now + 1) {

@@ -245,6 +245,12 @@ impl PairTracker {
         self.excluded = true;
     }
 
+    /// Takes the pair back into the kinematics (a link that came back): it has z_ij again once
+    /// it has a length.
+    pub fn include_again(&mut self) {
+        self.excluded = false;
+    }
+
     #[must_use]
     pub fn is_excluded(&self) -> bool {
         self.excluded
@@ -264,6 +270,13 @@ impl PairTracker {
         let z = self.z_ij()?;
         let zdot = self.rel_vel?;
         Some((perp(&z).dot(&zdot), z.norm_squared()))
+    }
+
+    /// The relative velocity ż_ij measured at the last processed step ([`PairTracker::at`]),
+    /// if that step's sample of the neighbour was in.
+    #[must_use]
+    pub fn rel_vel(&self) -> Option<Vector2<f64>> {
+        self.rel_vel
     }
 
     #[must_use]

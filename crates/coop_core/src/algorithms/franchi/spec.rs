@@ -60,11 +60,17 @@ pub struct FranchiExcitation {
     /// by π spinning at −ω (every v_Ci is the same), so this bit fixes the sign of ω and of
     /// every z.
     pub spin_sign: f64,
-    /// Gain k_s (N·s/m) of the spin-up law f_i = k_s (1 − q/c²)(v_Ci − v̄), where v̄ is the
-    /// team's mean contact velocity and q the mean of ‖v_Ci − v̄‖².
+    /// Starting gain k_s (N·s/m) of the spin-up law f_i = k_s g Σ_j w_ij (v_Ci − v_Cj)
+    /// (`control::spin_force_relative`). Its torque is k_s g ω Σ_edges w_ij ‖z_ij‖², which no
+    /// robot knows, and the load's J is unknown too: the gain doubles every
+    /// `spin_gain_doubling_s` on the common clock until some robot sees |ω̂| reach half the
+    /// target, and is held from that step on (flooded, so every robot holds the same gain).
+    /// Starting small keeps a light load's spin loop stable; doubling reaches a heavy one's.
     pub spin_gain_n_s_m: f64,
-    /// c: the rms speed of the contact points about their centroid at which the spin settles
-    /// (then |ω| = c / √(Σ‖z_i‖²/n)).
+    /// Seconds per doubling of the spin-up gain (0: a fixed gain).
+    pub spin_gain_doubling_s: f64,
+    /// c: sets the spin the spin-up holds, |ω| = c / 0.5 m (the rms speed of contacts 0.5 m
+    /// from their centroid; 0.3 rad/s by default).
     pub spin_speed_m_s: f64,
     /// Gain c (N·m·s/rad) of the spin hold τ_h = c (ω_ref − ω̂) that the team adds, through
     /// zero-sum forces τ_h/Σ‖z_i‖² · z_i^⊥, in the observe and mass phases (ω_ref: ω̂ when the
@@ -84,7 +90,8 @@ impl Default for FranchiExcitation {
     fn default() -> Self {
         Self {
             spin_sign: 1.0,
-            spin_gain_n_s_m: 0.5,
+            spin_gain_n_s_m: 0.02,
+            spin_gain_doubling_s: 1.0,
             spin_speed_m_s: 0.15,
             spin_hold_n_m_s: 2.0,
             inertia_torque_n_m: 0.05,

@@ -16,6 +16,8 @@ impl FranchiAgent {
             .schedule
             .adopt(&key, &sh.spec.phases, sh.dt_s, sh.settle_steps);
         self.min_id = self.id;
+        self.reach = [self.id; 2];
+        self.reach_last = None;
         if let Some(d) = self.dynamic.as_mut() {
             d.restart();
         }
@@ -54,13 +56,97 @@ impl FranchiAgent {
         self.vouch.z_c_certified = None;
         self.vouch.m_inv.restart();
         self.vouch.zsq.restart();
-        self.observer = ZcObserver::new(sh.spec.estimator.observer_k_e.unwrap_or(MIN_OBSERVER_GAIN), [0.0, 0.0]);
+        self.observer = ZcObserver::new(
+            sh.spec.estimator.observer_k_e.unwrap_or(MIN_OBSERVER_GAIN),
+            [0.0, 0.0],
+        );
         self.observer_steps = 0;
-        self.zc_in_pair_frame = None;
-        self.zi_in_pair_frame = None;
+        self.zc_frozen_body = None;
+        self.zi_frozen_body = None;
         self.zc_at_s = None;
         self.m_lls = ScalarLls::new();
         self.m_inv = None;
+    }
+
+    /// The membership change to adopt after this round's messages: the latest any neighbour
+    /// knows of, or a new one declared here when a neighbour fell silent, when one says it no
+    /// longer hears this robot (the link is dropped at both ends: a one-way silence must not
+    /// leave a link one end uses and the other does not), or when a gone neighbour is heard
+    /// again (the link comes back; the components it joins merge and identify again from the
+    /// spin: their centroids, n, Σ‖z_i‖², z_C and m were each half's).
+    pub(super) fn watch_membership(
+        &mut self,
+        edges: &mut [FranchiEdge],
+        inbox: &Inbox<'_, FranchiMsg>,
+    ) -> FaultKey {
+        let (k, me) = (self.k, self.id);
+        let mut newest = self.fault;
+        let (mut dropped, mut back) = (false, false);
+        for (slot, _, m) in inbox.iter_indexed() {
+            let edge = &mut edges[slot];
+            let drops_me = m.dropped.contains(&super::Fixed::of(me));
+            if edge.silent_at == LIVE {
+                if drops_me {
+                    edge.silent_at = k;
+                    edge.active_drop = false;
+                    edge.pair.exclude();
+                    self.degree -= 1;
+                    dropped = true;
+                } else {
+                    edge.heard_k = k;
+                    edge.nbr_degree = m.degree;
+                    newest = newest.max(m.fault);
+                }
+            } else if edge.active_drop {
+                // Heard again: stop telling it it is not heard; the link is back once it has
+                // stopped saying the same (both ends may have dropped it).
+                edge.active_drop = false;
+            } else if !drops_me {
+                // Back: it hears this robot, and this robot hears it.
+                edge.silent_at = LIVE;
+                edge.active_drop = false;
+                edge.heard_k = k;
+                edge.nbr_degree = m.degree;
+                edge.pair.include_again();
+                self.degree += 1;
+                self.isolated_at = None;
+                back = true;
+                newest = newest.max(m.fault);
+            }
+        }
+        let silent = self.watch_links(edges);
+        if self.degree == 0 && (dropped || silent.is_some()) {
+            self.isolated_at.get_or_insert(k);
+        }
+        if back {
+            newest = FaultKey {
+                epoch: newest.epoch + 1,
+                at_step: u32::try_from(k).unwrap_or(u32::MAX),
+                repeat: Phase::Spin as u8,
+            };
+        } else if let Some(declared) = silent.or_else(|| dropped.then(|| self.change_key())) {
+            newest = FaultKey {
+                epoch: newest.epoch + 1,
+                ..declared
+            };
+        }
+        newest
+    }
+
+    /// The ids of the neighbours this robot stopped hearing (for its messages).
+    pub(super) fn dropped_ids(
+        &self,
+        edges: &[FranchiEdge],
+    ) -> [super::Fixed; crate::algorithms::franchi::msg::DROPPED] {
+        let mut out = [super::Fixed::of(u32::MAX); crate::algorithms::franchi::msg::DROPPED];
+        let gone = edges
+            .iter()
+            .filter(|e| e.silent_at != LIVE && e.active_drop)
+            .map(|e| e.pair.neighbor);
+        for (slot, id) in out.iter_mut().zip(gone) {
+            *slot = super::Fixed::of(id);
+        }
+        out
     }
 
     /// Marks the neighbours not heard from for `silence` steps as gone, and returns the
@@ -71,6 +157,7 @@ impl FranchiAgent {
         for e in edges.iter_mut().filter(|e| e.silent_at == LIVE) {
             if k.saturating_sub(e.heard_k) > self.sh.silence {
                 e.silent_at = k;
+                e.active_drop = true;
                 e.pair.exclude();
                 self.degree -= 1;
                 gone = true;
@@ -79,9 +166,12 @@ impl FranchiAgent {
         if !gone {
             return None;
         }
-        if self.degree == 0 {
-            self.isolated_at.get_or_insert(k);
-        }
+        Some(self.change_key())
+    }
+
+    /// The change this robot declares when a neighbour stopped at least `silence` steps ago.
+    fn change_key(&self) -> FaultKey {
+        let k = self.k;
         // The neighbour stopped at least `silence` steps ago; what the robot processed since
         // (up to `delay` steps behind) saw it gone: repeat from the earliest phase affected.
         let stopped = k.saturating_sub(self.sh.silence + self.sh.delay + 1);
@@ -91,11 +181,11 @@ impl FranchiAgent {
             ph => ph.repeat_from(),
         };
         let repeat = repeat_of(self.phase(stopped).0).min(repeat_of(self.phase(k).0));
-        Some(FaultKey {
+        FaultKey {
             epoch: self.fault.epoch + 1,
             at_step: u32::try_from(k).unwrap_or(u32::MAX),
             repeat: repeat as u8,
-        })
+        }
     }
 
     /// Restarts centroid estimation from x_i = 0 at a common instant (the middle of the spin

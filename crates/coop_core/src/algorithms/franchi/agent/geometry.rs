@@ -78,6 +78,15 @@ impl FranchiAgent {
     pub(super) fn implausible_geometry(&self, n: f64, s_hat: f64) -> Option<String> {
         let own = self.z_i().norm_squared();
         let moved = |now: f64, then: f64| (now - then).abs() / now.abs().max(1e-12);
+        if let Some([all, kin]) = self.reach_last {
+            if all != kin {
+                return Some(format!(
+                    "the links whose relative velocity carried a direction do not connect the team \
+                     (through them this robot reaches robot {kin} at the least, through every link robot \
+                     {all}): z_i and Σ‖z_i‖² would be each part's"
+                ));
+            }
+        }
         if (n - n.round()).abs() > 0.05 || n.round() < f64::from(self.degree + 1) {
             return Some(format!(
                 "n̂ = {n:.3} is not a whole team of at least {} robots",

@@ -68,9 +68,6 @@ impl FranchiAgent {
         };
         self.omega_raw_prev = self.omega_raw;
         self.omega_raw = measured;
-        self.frame_axis = pairs(edges)
-            .find_map(PairTracker::z_ij)
-            .map(|u| u.normalize());
         if let Some(m) = measured {
             self.omega = Some(self.omega_filter.update(&self.sh.omega_gains, m));
         }
@@ -78,7 +75,7 @@ impl FranchiAgent {
     }
 
     /// The dynamic part at step s: J⁻¹, z_C, m⁻¹.
-    pub(super) fn dynamics(&mut self, edges: &[FranchiEdge], s: u64) {
+    pub(super) fn dynamics(&mut self, s: u64) {
         let (phase, _) = self.phase(s);
         let (before, _) = self.phase(s.saturating_sub(1));
         if before != phase {
@@ -101,7 +98,7 @@ impl FranchiAgent {
         }
         let (prev_phase, _) = self.phase(s.saturating_sub(1));
         let observing = matches!(prev_phase, Phase::Observe | Phase::Mass) && s >= 1;
-        if observing && self.zc_in_pair_frame.is_none() {
+        if observing && self.zc_frozen_body.is_none() {
             if let (Some(j_inv), Some(n), Some(avg)) = (
                 self.team_average(self.j_inv, TEAM_J_INV),
                 self.n_hat,
@@ -125,7 +122,11 @@ impl FranchiAgent {
                     // Quiet only where there is noise to average: without it a quiet gain only
                     // slows the observer, and the sampled plant's O(dt) residual grows with k_e.
                     let noisy = self.observer.noise_std() > NOISY_SHARE * e.accuracy_z_m;
-                    let factor = if certified && noisy { QUIET_GAIN } else { FAST_GAIN };
+                    let factor = if certified && noisy {
+                        QUIET_GAIN
+                    } else {
+                        FAST_GAIN
+                    };
                     self.observer
                         .set_gain((factor * u[0].hypot(u[1])).max(MIN_OBSERVER_GAIN));
                 }
@@ -139,21 +140,18 @@ impl FranchiAgent {
                 self.observer_steps += 1;
             }
         }
-        if phase == Phase::Track {
-            if let Some(u) = pairs(edges).find_map(PairTracker::z_ij) {
-                let u = u.normalize();
-                let frame = |z: Vector2<f64>| (z.dot(&u), perp(&u).dot(&z));
-                if self.zc_in_pair_frame.is_none() && self.observer_steps > 0 {
-                    self.zc_in_pair_frame = Some(frame(Vector2::from(self.observer.z_c())));
-                }
-                if self.zi_in_pair_frame.is_none() {
-                    // ẑ_i of step s (it is kept at the current step k).
-                    let z_i = Rotation2::new(self.turn(self.k, s)) * self.z_i();
-                    self.zi_in_pair_frame = Some(frame(z_i));
-                }
+        // Frozen when tracking starts; not in the steps still processed as tracking after a
+        // membership change was adopted (the team identifies again: nothing is frozen).
+        if phase == Phase::Track && s >= self.settled_k && self.phase(self.k).0 == Phase::Track {
+            if self.zc_frozen_body.is_none() && self.observer_steps > 0 {
+                self.zc_frozen_body = Some(self.to_body(s, Vector2::from(self.observer.z_c())));
+            }
+            if self.zi_frozen_body.is_none() {
+                // ẑ_i is kept at the current step k.
+                self.zi_frozen_body = Some(self.body_turn.inverse() * self.z_i());
             }
         }
-        self.zc_at_s = self.z_c(edges);
+        self.zc_at_s = self.z_c();
         if phase == Phase::Mass {
             if let (Some(n), Some(avg), Some(zc), Some(v)) = (
                 self.n_hat,

@@ -17,9 +17,11 @@
 //! Σ‖ẑ_i‖² only when plausible; the team's averages of J⁻¹ and m⁻¹), `report.rs` (probe rows
 //! and warnings).
 
-use super::control::{Knowledge, hold_torque_n_m, references, spin_force, tracking_force};
+use super::control::{
+    Knowledge, hold_torque_n_m, references, spin_force_relative, spin_gain_factor, tracking_force,
+};
 use super::membership::{FaultKey, Schedule};
-use super::msg::{DYN, FranchiMsg, HISTORY, step_of};
+use super::msg::{DYN, Fixed, FranchiMsg, HISTORY, step_of};
 use super::pair::{PairGains, PairTracker};
 use super::phase::{Phase, common_force_n, inertia_torque_n_m};
 use super::probes::{PROBES, ProbeRow, valid};
@@ -50,6 +52,20 @@ use vouch::{Vouching, vouched};
 /// Where J⁻¹ and m⁻¹ sit in the team averages (each followed by its robots' count).
 const TEAM_J_INV: usize = 10;
 const TEAM_M_INV: usize = 12;
+/// The contacts' rms distance to their centroid the spin-up assumes before the team has
+/// estimated it (m).
+pub const SPIN_RADIUS_GUESS_M: f64 = 0.5;
+/// Steps per window of the reach floods (`FranchiMsg::reach`): long enough for a flood to
+/// cross any team the run's latencies allow.
+pub const REACH_WINDOW_STEPS: u64 = 200;
+
+/// The low byte of the reach window of step `k`.
+fn reach_window_of(k: u64) -> u8 {
+    (k / REACH_WINDOW_STEPS) as u8
+}
+
+/// The spin-up gain doubles at most this many times (2¹⁴ × its start).
+pub const MAX_SPIN_DOUBLINGS: f64 = 14.0;
 /// The adaptive observer gain's floor (1/s): with no force yet, the observer still damps ω.
 pub const MIN_OBSERVER_GAIN: f64 = 0.5;
 /// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
@@ -141,6 +157,12 @@ pub struct FranchiEdge {
     heard_k: u64,
     /// The step at which the neighbour was taken as gone ([`LIVE`]: it is not).
     silent_at: u64,
+    /// Its degree, as its last message said (the symmetric weights of the spin-up law).
+    nbr_degree: u32,
+    /// Whether this robot dropped the link because it stopped hearing the neighbour (it then
+    /// tells the neighbour so in its messages), rather than because the neighbour said it no
+    /// longer hears this robot.
+    active_drop: bool,
 }
 
 /// [`FranchiEdge::silent_at`] of a neighbour that is heard from.
@@ -230,12 +252,9 @@ pub struct FranchiAgent {
     j_inv: Option<f64>,
     observer: ZcObserver,
     observer_steps: u64,
-    /// z_C frozen in the frame of the first pair's axis: (along, across).
-    zc_in_pair_frame: Option<(f64, f64)>,
-    /// z_i frozen the same way when tracking starts ([`FranchiAgent::z_i`]).
-    zi_in_pair_frame: Option<(f64, f64)>,
-    /// The first pair's axis (unit) at the last processed step: the frame of both.
-    frame_axis: Option<Vector2<f64>>,
+    /// z_C and z_i frozen in the body frame when tracking starts ([`FranchiAgent::z_i`]).
+    zc_frozen_body: Option<Vector2<f64>>,
+    zi_frozen_body: Option<Vector2<f64>>,
     zc_at_s: Option<Vector2<f64>>,
     m_lls: ScalarLls<2>,
     m_inv: Option<f64>,
@@ -248,6 +267,12 @@ pub struct FranchiAgent {
     last_turn: Option<(u64, Rotation2<f64>)>,
     /// What the robot vouches for, decided as each phase ends (`vouch.rs`).
     vouch: Vouching,
+    /// The smallest id reached this window through every live link and through the links with
+    /// a known z_ij, and the same at the end of the last window (see `FranchiMsg::reach`).
+    reach: [u32; 2],
+    reach_last: Option<[u32; 2]>,
+    /// The step from which the spin-up gain is held (see `FranchiExcitation::spin_gain_n_s_m`).
+    spin_frozen_k: Option<u64>,
     /// Its estimate of its own velocity noise, and of its least-squares ω's (variance).
     noise: NoiseLevel,
     omega_var: f64,
@@ -301,9 +326,8 @@ impl FranchiAgent {
             j_inv: None,
             observer: ZcObserver::new(e.observer_k_e.unwrap_or(MIN_OBSERVER_GAIN), [0.0, 0.0]),
             observer_steps: 0,
-            zc_in_pair_frame: None,
-            zi_in_pair_frame: None,
-            frame_axis: None,
+            zc_frozen_body: None,
+            zi_frozen_body: None,
             zc_at_s: None,
             m_lls: ScalarLls::new(),
             m_inv: None,
@@ -313,6 +337,9 @@ impl FranchiAgent {
             vouch: Vouching::default(),
             noise: NoiseLevel::default(),
             omega_var: 0.0,
+            spin_frozen_k: None,
+            reach: [ctx.id; 2],
+            reach_last: None,
             sh: Arc::clone(sh),
         }
     }
@@ -334,15 +361,23 @@ impl FranchiAgent {
     /// the others, by push-sum with running sums (drop-proof), taken in the body frame of the
     /// last restart (where the drift barely moves) and turned to now.
     ///
-    /// Once tracking starts it is frozen in the frame of the robot's first pair axis, as ẑ_C is:
-    /// with ω^d = 0 the axes are no longer measured, every robot turns its own by its own ω̂,
-    /// and the iteration, fed with ẑ_ij and ẑ_ji that no longer agree, drifts (at σ = 0.01 m/s,
-    /// 1.5 → 5 cm over 20 s of tracking); frozen, ẑ_i only shares its own axis's heading error.
+    /// Once tracking starts it is frozen in the body frame (the robot's own turn since its last
+    /// centroid restart), as ẑ_C is: with ω^d = 0 the axes are no longer measured, every robot
+    /// turns its own by its own ω̂, and the iteration, fed with ẑ_ij and ẑ_ji that no longer agree,
+    /// drifts (at σ = 0.01 m/s, 1.5 → 5 cm over 20 s of tracking); frozen, ẑ_i turns with the
+    /// integral of the robot's unfiltered ω (a random walk of its noise), and no pair's axis
+    /// noise reaches it while ω falls to zero.
     fn z_i(&self) -> Vector2<f64> {
-        if let (Some((a, c)), Some(u), Some(s)) = (self.zi_in_pair_frame, self.frame_axis, self.s_done) {
-            return Rotation2::new(self.turn(s, self.k)) * (a * u + c * perp(&u));
+        if let Some(z) = self.zi_frozen_body {
+            return self.body_turn * z;
         }
         self.centroid.estimate() - self.drift_in_world
+    }
+
+    /// A vector of step s, in the body frame of the last centroid restart (the body's turn from s
+    /// to now, then back by the robot's summed turn).
+    fn to_body(&self, s: u64, v: Vector2<f64>) -> Vector2<f64> {
+        self.body_turn.inverse() * (Rotation2::new(self.turn(s, self.k)) * v)
     }
 
     fn is_anchor(&self) -> bool {
@@ -374,18 +409,46 @@ impl FranchiAgent {
         self.turner().turn(from, to)
     }
 
+    /// The spin rate the spin-up holds, |ω_t| = c / [`SPIN_RADIUS_GUESS_M`]: the same at every
+    /// robot, so their gain factors agree.
+    fn spin_target_rad_s(&self) -> f64 {
+        self.sh.spec.excitation.spin_speed_m_s / SPIN_RADIUS_GUESS_M
+    }
+
+    /// The spin-up gain now: doubling on the common clock until the held step, then held.
+    fn spin_gain(&self) -> f64 {
+        let x = &self.sh.spec.excitation;
+        if x.spin_gain_doubling_s <= 0.0 {
+            return x.spin_gain_n_s_m;
+        }
+        let k = self.spin_frozen_k.map_or(self.k, |f| f.min(self.k));
+        let doublings = (k as f64 * self.sh.dt_s / x.spin_gain_doubling_s).min(MAX_SPIN_DOUBLINGS);
+        x.spin_gain_n_s_m * doublings.exp2()
+    }
+
+    /// Holds the spin-up gain once the spin has reached half its target.
+    fn watch_spin(&mut self) {
+        if self.spin_frozen_k.is_none()
+            && self.phase(self.k).0 == Phase::Spin
+            && self
+                .omega
+                .is_some_and(|w| w.abs() >= 0.5 * self.spin_target_rad_s())
+        {
+            self.spin_frozen_k = Some(self.k);
+        }
+    }
+
     /// ω̂ extrapolated from step s_done to the current step.
     fn omega_now(&self) -> Option<f64> {
         let ahead = (self.k - self.s_done?) as f64 * self.sh.dt_s;
         Some(self.omega? + self.omega_filter.rate() * ahead)
     }
 
-    /// z_C at step s: the observer while identifying; afterwards the frozen body-frame value
-    /// carried by the first pair's axis (z_C turns with the body exactly as z_ij does).
-    fn z_c(&self, edges: &[FranchiEdge]) -> Option<Vector2<f64>> {
-        if let Some((a, c)) = self.zc_in_pair_frame {
-            let u = pairs(edges).find_map(PairTracker::z_ij)?.normalize();
-            return Some(a * u + c * perp(&u));
+    /// z_C at step s (= `s_done`): the observer while identifying; afterwards its frozen
+    /// body-frame value, turned as ẑ_i is (z_C is fixed in the body).
+    fn z_c(&self) -> Option<Vector2<f64>> {
+        if let (Some(z), Some(s)) = (self.zc_frozen_body, self.s_done) {
+            return Some(Rotation2::new(self.turn(self.k, s)) * (self.body_turn * z));
         }
         (self.observer_steps > 0).then(|| Vector2::from(self.observer.z_c()))
     }
@@ -407,7 +470,7 @@ impl FranchiAgent {
         })
     }
 
-    fn force(&mut self) -> Option<Vector2<f64>> {
+    fn force(&mut self, edges: &[FranchiEdge]) -> Option<Vector2<f64>> {
         let (phase, t_in) = self.phase(self.k);
         let x = self.sh.spec.excitation;
         self.zero_sum_force = Vector2::zeros();
@@ -416,14 +479,22 @@ impl FranchiAgent {
         self.torque_cmd.put(self.k, 0.0);
         match phase {
             Phase::Spin => {
-                let mean = self.mean();
-                let v_bar = Vector2::new(mean[0], mean[1]);
-                Some(spin_force(
-                    x.spin_gain_n_s_m,
-                    x.spin_speed_m_s,
-                    &(self.v_now - v_bar),
-                    mean[2],
-                ))
+                // The relative law (`control::spin_force_relative`) on the pairs' samples of the
+                // step just processed, which both ends of every link use alike.
+                let sum = edges
+                    .iter()
+                    .filter(|e| {
+                        e.silent_at == LIVE && e.pair.at() == self.s_done.unwrap_or(u64::MAX)
+                    })
+                    .filter_map(|e| {
+                        e.pair
+                            .rel_vel()
+                            .map(|z| metropolis_weight(self.degree, e.nbr_degree) * z)
+                    })
+                    .sum::<Vector2<f64>>();
+                let target = self.spin_target_rad_s();
+                let g = spin_gain_factor(self.omega, target);
+                Some(spin_force_relative(self.spin_gain(), g, &sum))
             }
             Phase::Inertia | Phase::Observe | Phase::Mass => {
                 let s = self.s_hat?;
@@ -462,6 +533,8 @@ impl Agent for FranchiAgent {
             link: PushSumLink::default(),
             heard_k: 0,
             silent_at: LIVE,
+            nbr_degree: 0,
+            active_drop: false,
         }
     }
 
@@ -535,22 +608,9 @@ impl Agent for FranchiAgent {
         out: &mut Outbox<'_, FranchiMsg>,
     ) {
         let k = self.k;
-        // Membership first: who was heard, the latest change any neighbour knows of, and who
-        // fell silent (a new change, declared here). Gone neighbours are not listened to.
-        let mut newest = self.fault;
-        for (slot, _, m) in inbox.iter_indexed() {
-            let edge = &mut edges[slot];
-            if edge.silent_at == LIVE {
-                edge.heard_k = k;
-                newest = newest.max(m.fault);
-            }
-        }
-        if let Some(declared) = self.watch_links(edges) {
-            newest = FaultKey {
-                epoch: newest.epoch + 1,
-                ..declared
-            };
-        }
+        // Membership first: who was heard, the latest change any neighbour knows of, who fell
+        // silent, who no longer hears this robot, who is back (`faults.rs`).
+        let newest = self.watch_membership(edges, inbox);
         if newest > self.fault {
             self.adopt(edges, newest);
         }
@@ -574,6 +634,7 @@ impl Agent for FranchiAgent {
         // push-sum totals taken as they arrive: nothing is buffered.
         let x = self.centroid.estimate();
         let mut next = x;
+        let reach_window = reach_window_of(k);
         let dynamic = self.dynamic.as_mut().expect("sensed before exchanging");
         for (slot, _, m) in inbox.iter_indexed() {
             let edge = &mut edges[slot];
@@ -583,6 +644,17 @@ impl Agent for FranchiAgent {
             // Velocity samples are facts of a step, whatever the sender's membership; team
             // averages and centroid states only mix within one membership.
             let same_team = m.fault == self.fault;
+            if m.reach_window == reach_window && same_team {
+                self.reach[0] = self.reach[0].min(m.reach[0].get());
+                if edge.pair.z_ij().is_some() {
+                    self.reach[1] = self.reach[1].min(m.reach[1].get());
+                }
+            }
+            // The spin-up gain's held step is a fact of the clock: every robot holds the same.
+            if m.spin_frozen.get() != u32::MAX {
+                let f = u64::from(m.spin_frozen.get());
+                self.spin_frozen_k = Some(self.spin_frozen_k.map_or(f, |g| g.min(f)));
+            }
             if same_team {
                 self.min_id = self.min_id.min(m.min_id);
                 if m.unfit && !self.unfit {
@@ -640,6 +712,13 @@ impl Agent for FranchiAgent {
                 self.min_id
             },
             unfit: self.unfit,
+            dropped: self.dropped_ids(edges),
+            reach: self.reach.map(Fixed::of),
+            reach_window,
+            spin_frozen: Fixed::of(
+                self.spin_frozen_k
+                    .map_or(u32::MAX, |k| u32::try_from(k).unwrap_or(u32::MAX - 1)),
+            ),
         });
     }
 
@@ -667,14 +746,20 @@ impl Agent for FranchiAgent {
             if self.phase(s).0.after_spin() && s >= self.settled_k {
                 self.freeze_geometry(edges);
             }
-            self.dynamics(edges, s);
+            self.dynamics(s);
+        }
+        self.watch_spin();
+        if (self.k + 1) % REACH_WINDOW_STEPS == 0 {
+            // The last step of a reach window: keep its result, start the next from scratch.
+            self.reach_last = Some(self.reach);
+            self.reach = [self.id; 2];
         }
         let close = self.k % (GEOMETRY_WINDOW_S / self.sh.dt_s).round().max(1.0) as u64 == 0;
-        self.track_estimates(edges, close);
+        self.track_estimates(close);
         if self.k == self.sh.restart_k || self.centroid_restart_k == Some(self.k) {
             self.restart_centroid();
         }
-        let f = self.force();
+        let f = self.force(edges);
         if f.is_none() && self.phase(self.k).0 == Phase::Track {
             self.idle_track_steps += 1;
         }

@@ -20,11 +20,26 @@ impl FranchiAgent {
         let v = &self.vouch;
         let mut bits = 0u32;
         for (on, b) in [
-            (kin && vouched(v.kinematics), valid::KINEMATICS),
-            (settled && self.s_hat.is_some() && vouched(v.geometry), valid::SUM_Z2),
-            (settled && self.j_inv.is_some() && vouched(v.inertia), valid::INERTIA),
-            (settled && self.zc_at_s.is_some() && vouched(v.z_c), valid::Z_C),
-            (settled && self.m_inv.is_some() && vouched(v.mass), valid::MASS),
+            (
+                kin && vouched(v.kinematics) && self.z_i_near_its_average(),
+                valid::KINEMATICS,
+            ),
+            (
+                settled && self.s_hat.is_some() && vouched(v.geometry),
+                valid::SUM_Z2,
+            ),
+            (
+                settled && self.j_inv.is_some() && vouched(v.inertia),
+                valid::INERTIA,
+            ),
+            (
+                settled && self.zc_at_s.is_some() && vouched(v.z_c),
+                valid::Z_C,
+            ),
+            (
+                settled && self.m_inv.is_some() && vouched(v.mass),
+                valid::MASS,
+            ),
             (
                 settled && phase == Phase::Track && k.is_some() && vouched(v.mass),
                 valid::TRACKING,

@@ -45,8 +45,6 @@ pub(crate) enum Refusal {
     Noisy { se_m: f64, limit_m: f64 },
 }
 
-
-
 /// `None`: not decided yet (its phase has not ended); `Some(Ok)`: vouched for.
 pub(crate) type Decision = Option<Result<(), Refusal>>;
 
@@ -61,17 +59,24 @@ pub(crate) fn vouched(d: Decision) -> bool {
 /// average by that over the square root of the samples it holds.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Moving<T> {
-    /// The current window's sum and count; `broken`: some step of it had no value.
+    /// The current window's sum, sum of squared norms and count; `broken`: some step of it had
+    /// no value.
     sum: Option<T>,
+    sq_sum: f64,
     count: u32,
     broken: bool,
+    /// The rms distance of the last whole window's samples from their average.
+    spread: f64,
     last: Option<T>,
     moves: [f64; 2],
     marks: u8,
 }
 
-pub(crate) trait Distance: Copy + std::ops::Add<Output = Self> + std::ops::Mul<f64, Output = Self> {
+pub(crate) trait Distance:
+    Copy + std::ops::Add<Output = Self> + std::ops::Mul<f64, Output = Self>
+{
     fn moved(a: &Self, b: &Self) -> f64;
+    fn norm2(&self) -> f64;
 }
 
 impl Distance for f64 {
@@ -79,11 +84,17 @@ impl Distance for f64 {
     fn moved(a: &Self, b: &Self) -> f64 {
         ((a - b) / a).abs()
     }
+    fn norm2(&self) -> f64 {
+        self * self
+    }
 }
 
 impl Distance for Vector2<f64> {
     fn moved(a: &Self, b: &Self) -> f64 {
         (a - b).norm()
+    }
+    fn norm2(&self) -> f64 {
+        self.norm_squared()
     }
 }
 
@@ -94,6 +105,7 @@ impl<T: Distance> Moving<T> {
         match v {
             Some(v) => {
                 self.sum = Some(self.sum.map_or(v, |s| s + v));
+                self.sq_sum += v.norm2();
                 self.count += 1;
             }
             None => self.broken = true,
@@ -106,7 +118,12 @@ impl<T: Distance> Moving<T> {
             (Some(s), false) if self.count > 0 => Some(s * (1.0 / f64::from(self.count))),
             _ => None,
         };
-        (self.sum, self.count, self.broken) = (None, 0, false);
+        self.spread = mean.map_or(f64::INFINITY, |m| {
+            (self.sq_sum / f64::from(self.count) - m.norm2())
+                .max(0.0)
+                .sqrt()
+        });
+        (self.sum, self.sq_sum, self.count, self.broken) = (None, 0.0, 0, false);
         match (mean, self.last) {
             (Some(now), Some(then)) => {
                 self.moves = [self.moves[1], T::moved(&now, &then)];
@@ -136,15 +153,45 @@ impl<T: Distance> Moving<T> {
         }
     }
 
+    /// The last whole window's average.
+    pub(crate) fn last(&self) -> Option<T> {
+        self.last
+    }
+
+    /// The rms distance of the last whole window's samples from their average (∞: none).
+    pub(crate) fn spread(&self) -> f64 {
+        self.spread
+    }
+
     pub(crate) fn restart(&mut self) {
         *self = Self {
             sum: None,
+            sq_sum: 0.0,
             count: 0,
             broken: false,
+            spread: f64::INFINITY,
             last: None,
             moves: [0.0; 2],
             marks: 0,
         };
+    }
+}
+
+/// z_i's test, at the end of the spin and at every window of the phases after it until
+/// tracking freezes it: its window averages moved by at most L = [`Z_I_SHARE`] `accuracy_z_m`,
+/// and that move plus three times the spread of its samples about their average (its noise,
+/// which an average hides) is at most 2L.
+pub(crate) fn z_i_check(z: &Moving<Vector2<f64>>, accuracy_z_m: f64) -> Result<(), Refusal> {
+    let limit = Z_I_SHARE * accuracy_z_m;
+    z.settled(limit)?;
+    let worst = z.moved() + 3.0 * z.spread();
+    if worst <= 2.0 * limit {
+        Ok(())
+    } else {
+        Err(Refusal::Moving {
+            moved: worst,
+            limit: 2.0 * limit,
+        })
     }
 }
 
@@ -172,25 +219,21 @@ pub(crate) struct Vouching {
 }
 
 impl super::FranchiAgent {
-    /// ẑ_C in the frame of the first pair axis (both are fixed in the body).
-    pub(super) fn z_c_in_pair_frame(&self, edges: &[super::FranchiEdge]) -> Option<Vector2<f64>> {
-        if let Some((a, c)) = self.zc_in_pair_frame {
-            return Some(Vector2::new(a, c));
-        }
-        let z = self.zc_at_s?;
-        let u = super::pairs(edges).find_map(super::PairTracker::z_ij)?.normalize();
-        Some(Vector2::new(z.dot(&u), crate::geom::perp(&u).dot(&z)))
+    /// ẑ_C in the body frame (it is fixed in the body).
+    pub(super) fn z_c_in_body(&self) -> Option<Vector2<f64>> {
+        Some(self.to_body(self.s_done?, self.zc_at_s?))
     }
 
     /// Adds where each estimate stands this step to its window; `close` ends the windows.
-    pub(super) fn track_estimates(&mut self, edges: &[super::FranchiEdge], close: bool) {
+    pub(super) fn track_estimates(&mut self, close: bool) {
         let restarted = self.centroid_epoch > 0;
-        let z_i = (restarted && self.omega.is_some()).then(|| self.body_turn.inverse() * self.z_i());
+        let z_i =
+            (restarted && self.omega.is_some()).then(|| self.body_turn.inverse() * self.z_i());
         let m = self.mean();
         let zsq = (m[3].is_finite() && m[3] > 0.0).then_some(m[3]);
         let j = self.team_average(self.j_inv, super::TEAM_J_INV);
         let m_inv = self.team_average(self.m_inv, super::TEAM_M_INV);
-        let zc = self.z_c_in_pair_frame(edges);
+        let zc = self.z_c_in_body();
         let v = &mut self.vouch;
         v.z_i.add(z_i);
         v.zsq.add(zsq);
@@ -199,6 +242,10 @@ impl super::FranchiAgent {
         v.z_c_body.add(zc);
         if close {
             v.z_i.close();
+            // Its own z_i is checked again at every window until tracking freezes it.
+            if v.kinematics.is_some() && self.zi_frozen_body.is_none() {
+                v.kinematics = Some(z_i_check(&v.z_i, self.sh.spec.estimator.accuracy_z_m));
+            }
             v.zsq.close();
             v.j_inv.close();
             v.m_inv.close();
@@ -206,25 +253,47 @@ impl super::FranchiAgent {
         }
     }
 
+    /// Whether ẑ_i now is within the z_i limit of its last window's average (checked at every
+    /// step while it moves, so that a burst within a window is not vouched for until the window
+    /// ends).
+    pub(super) fn z_i_near_its_average(&self) -> bool {
+        if self.zi_frozen_body.is_some() {
+            return true;
+        }
+        let limit = Z_I_SHARE * self.sh.spec.estimator.accuracy_z_m;
+        self.vouch
+            .z_i
+            .last()
+            .is_some_and(|avg| (self.body_turn.inverse() * self.z_i() - avg).norm() <= limit)
+    }
+
     /// The kinematics' decision, when n̂ and Σ‖ẑ_i‖² are frozen.
     pub(super) fn decide_kinematics(&mut self) {
         let acc = self.sh.spec.estimator;
         let v = &mut self.vouch;
         v.geometry = Some(v.zsq.settled(acc.accuracy_rel));
-        v.kinematics = Some(v.z_i.settled(Z_I_SHARE * acc.accuracy_z_m));
+        v.kinematics = Some(z_i_check(&v.z_i, acc.accuracy_z_m));
     }
 
     /// The decisions due when step `s` is the first of `phase` after `prev`.
     pub(super) fn decide_at_phase_end(&mut self, prev: Phase, phase: Phase) {
         let acc = self.sh.spec.estimator;
         let after = |d: Decision, check: &dyn Fn() -> Result<(), Refusal>| -> Decision {
-            Some(if vouched(d) { check() } else { Err(Refusal::Upstream) })
+            Some(if vouched(d) {
+                check()
+            } else {
+                Err(Refusal::Upstream)
+            })
         };
         match (prev, phase) {
             (Phase::Inertia, Phase::Observe) => {
                 let (j, has) = (self.vouch.j_inv, self.j_inv.is_some());
                 self.vouch.inertia = after(self.vouch.geometry, &|| {
-                    if has { j.settled(0.5 * acc.accuracy_rel) } else { Err(Refusal::Missing) }
+                    if has {
+                        j.settled(0.5 * acc.accuracy_rel)
+                    } else {
+                        Err(Refusal::Missing)
+                    }
                 });
             }
             (Phase::Observe, Phase::Mass) => {
@@ -234,7 +303,10 @@ impl super::FranchiAgent {
                     if !has {
                         Err(Refusal::Missing)
                     } else if bound_m > acc.accuracy_z_m {
-                        Err(Refusal::Unconverged { bound_m, limit_m: acc.accuracy_z_m })
+                        Err(Refusal::Unconverged {
+                            bound_m,
+                            limit_m: acc.accuracy_z_m,
+                        })
                     } else {
                         Ok(())
                     }
@@ -249,12 +321,19 @@ impl super::FranchiAgent {
                     if bound_m + 3.0 * se <= acc.accuracy_z_m {
                         Ok(())
                     } else {
-                        Err(Refusal::Noisy { se_m: se, limit_m: acc.accuracy_z_m })
+                        Err(Refusal::Noisy {
+                            se_m: se,
+                            limit_m: acc.accuracy_z_m,
+                        })
                     }
                 });
                 let (m, has) = (self.vouch.m_inv, self.m_inv.is_some());
                 self.vouch.mass = after(self.vouch.z_c, &|| {
-                    if has { m.settled(0.5 * acc.accuracy_rel) } else { Err(Refusal::Missing) }
+                    if has {
+                        m.settled(0.5 * acc.accuracy_rel)
+                    } else {
+                        Err(Refusal::Missing)
+                    }
                 });
             }
             _ => {}
@@ -293,14 +372,41 @@ pub(super) fn reports(v: &Vouching, dt_note: &str, out: &mut Vec<crate::warning:
         }
     }
     let items = [
-        ("geometry_unsettled", "n and Σ‖z_i‖²", "the spin phase", "phases.spin_s", v.geometry),
-        ("j_unsettled", "J", "the inertia phase", "phases.inertia_s", v.inertia),
-        ("z_c_unconverged", "z_C", "the observe phase", "phases.observe_s", v.z_c_certified),
+        (
+            "geometry_unsettled",
+            "n and Σ‖z_i‖²",
+            "the spin phase",
+            "phases.spin_s",
+            v.geometry,
+        ),
+        (
+            "j_unsettled",
+            "J",
+            "the inertia phase",
+            "phases.inertia_s",
+            v.inertia,
+        ),
+        (
+            "z_c_unconverged",
+            "z_C",
+            "the observe phase",
+            "phases.observe_s",
+            v.z_c_certified,
+        ),
         ("z_c_noisy", "z_C", "the mass phase", "phases.mass_s", v.z_c),
-        ("m_unsettled", "m", "the mass phase", "phases.mass_s", v.mass),
+        (
+            "m_unsettled",
+            "m",
+            "the mass phase",
+            "phases.mass_s",
+            v.mass,
+        ),
     ];
     for (code, what, phase, field, d) in items {
-        let Some(why) = d.and_then(|d| d.err()).and_then(|r| refusal_text(r, dt_note)) else {
+        let Some(why) = d
+            .and_then(|d| d.err())
+            .and_then(|r| refusal_text(r, dt_note))
+        else {
             continue;
         };
         out.push(crate::warning::Report::new(
@@ -340,7 +446,10 @@ mod tests {
         window(&mut m, &[Some(2.0), None]);
         window(&mut m, &[Some(2.0)]);
         window(&mut m, &[Some(2.0)]);
-        assert!(m.settled(0.1).is_err(), "a spoilt window restarts the count");
+        assert!(
+            m.settled(0.1).is_err(),
+            "a spoilt window restarts the count"
+        );
         window(&mut m, &[Some(2.0)]);
         assert!(m.settled(0.1).is_ok());
     }
