@@ -3,7 +3,7 @@
 //! coordinator, every robot's grasp geometry, the reference, the desired internal wrenches and
 //! the load's first guess — and the section's checks and warnings.
 
-use super::agent::{PredictiveAdaptiveAgent, PredictiveAdaptiveConfig};
+use super::agent::{PredictiveAdaptiveAgent, PredictiveAdaptiveConfig, STALE_STEPS};
 use super::coordinator::{CoordinatorConfig, GraspGeometry};
 use super::robot::RobotConfig;
 use super::spec::PredictiveAdaptiveSpec;
@@ -20,6 +20,7 @@ use crate::geom::Pose2;
 use crate::model::BaseKind;
 use crate::plant::manipulator::ManipulatorMount;
 use crate::record::{TruthColumn, TruthSource};
+use crate::verdict::{Judging, LoadPoint};
 use crate::warning::Warning;
 use nalgebra::{Vector2, Vector3};
 
@@ -42,6 +43,23 @@ impl Algorithm for PredictiveAdaptiveSpec {
 
     fn probes(&self, n: usize) -> Vec<ProbeSpec> {
         PredictiveAdaptiveAgent::probe_specs(n)
+    }
+
+    /// The task's goals: the reference moves the load's body-frame origin O (the reproduction's
+    /// "task is the load's body-frame origin against the reference"), so the goals of
+    /// [`manipulation::move_goals`] are judged at O; no estimate is vouched for. The only fault
+    /// a robot notices is a silent coordinator: a leaf holds its command still (zero
+    /// acceleration and wrench) once its last answer is more than [`STALE_STEPS`] steps old,
+    /// the data behind it [`delay_steps`] older still. (The coordinator does not notice a
+    /// silent leaf: it keeps using its last uplink.)
+    fn judging(&self, team: &Team<'_>) -> Judging {
+        let late = delay_steps(team.channel.latency_rounds, team.rounds_per_step);
+        let steps = STALE_STEPS + u64::from(late) + 1;
+        Judging {
+            checks: Vec::new(),
+            goals: manipulation::move_goals(&self.reference, LoadPoint::Origin),
+            detection_s: steps as f64 * team.dt_s,
+        }
     }
 
     /// The coordinator holds one uplink per robot; the others O(1).
@@ -321,4 +339,63 @@ pub(super) fn validate(p: &PredictiveAdaptiveSpec, n: u32) -> Checked {
         positive(&format!("algorithm.prior.{name}"), v)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithms::el_observer::MoveSpec;
+    use crate::net::ChannelModel;
+    use crate::verdict::GoalMeasure;
+
+    /// The goals are the move's, at O (the point the reference moves), and the detection delay
+    /// is the leaves' stale bound plus the answers' lateness (one step at latency 2 with three
+    /// rounds per step).
+    #[test]
+    fn the_move_goals_are_judged_at_the_origin() {
+        let spec = PredictiveAdaptiveSpec {
+            coordinator: 0,
+            reference: MoveSpec {
+                from: [0.0, 0.0, 0.0],
+                to: [3.0, 1.0, 0.0],
+                t0_s: 1.0,
+                duration_s: 15.0,
+            },
+            gains: Default::default(),
+            prior: Default::default(),
+            internal_wrench_desired: Vec::new(),
+            model_error: 0.15,
+            object_mass_kg: None,
+            object_inertia_kg_m2: None,
+            adapt: true,
+        };
+        let channel = ChannelModel {
+            latency_rounds: 2,
+            ..ChannelModel::default()
+        };
+        let team = Team {
+            n: 4,
+            dt_s: 1e-3,
+            duration_s: 20.0,
+            rounds_per_step: 3,
+            channel: &channel,
+        };
+        let j = spec.judging(&team);
+        assert!(j.checks.is_empty());
+        let names: Vec<_> = j.goals.iter().map(|g| g.name).collect();
+        assert_eq!(names, ["position", "overshoot"]);
+        for g in &j.goals {
+            match g.measure {
+                GoalMeasure::Position { point, to_m } => {
+                    assert_eq!((point, to_m), (LoadPoint::Origin, [3.0, 1.0]));
+                    assert!((g.from_s - (16.0 + manipulation::SETTLE_S)).abs() < 1e-12);
+                }
+                GoalMeasure::Overshoot { point, to_m, .. } => {
+                    assert_eq!((point, to_m), (LoadPoint::Origin, [3.0, 1.0]));
+                }
+                other => panic!("unexpected goal {other:?}"),
+            }
+        }
+        assert!((j.detection_s - (STALE_STEPS + 1 + 1) as f64 * 1e-3).abs() < 1e-15);
+    }
 }
