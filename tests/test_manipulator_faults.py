@@ -1,10 +1,8 @@
 """The manipulator fault studies (docs/studies/el-observer-faults.toml, el-observer-random.toml)
 load, and a few of their rows, run through the study files' own builders and row functions,
-meet what docs/reproductions/el-observer.md and predictive-adaptive.md report: el_observer
-reaches its goals on a lossy, late channel without a false stop, and after an arm's crash
-stops the team short of the goal and says so (``team_stopped``); predictive_adaptive reaches
-its goals on the same channel, and after an arm's crash says so (``coordinator_stale``) but
-overshoots the goal by decimetres (a known failure, reported; strict xfail below)."""
+meet what docs/reproductions/el-observer.md and predictive-adaptive.md report: both
+algorithms reach their goals on a lossy, late channel without a false stop, and after an arm's
+crash stop the team short of the goal, brake the load to rest and say so (``team_stopped``)."""
 
 import pathlib
 
@@ -74,16 +72,26 @@ def test_el_observer_stops_short_after_an_arms_crash_and_says_so(grid_rows):
     assert r["fault_at_rest"] and r["fault_meets_target"], r
 
 
-def test_predictive_adaptive_says_its_answers_went_stale_after_an_arms_crash(grid_rows):
+def test_predictive_adaptive_stops_the_team_after_an_arms_crash_and_says_so(grid_rows):
     r = grid_rows[3]
-    assert r["fault_stop_said"] and r["fault_why"] == "coordinator_stale", r
-    assert r["goals_missed"] == 2 and r["goal_reached"] is False, r
+    assert r["fault_alive"] == 3 and r["fault_stop_said"] and r["fault_why"] == "team_stopped", r
+    assert r["goals_missed"] == 1 and r["goal_reached"] is False, r
 
 
-@pytest.mark.xfail(strict=True, reason="predictive_adaptive's 'held still' zeroes the commanded acceleration: "
-                   "the load coasts on, 0.58-1.23 m past the goal in the study (docs/reproductions/predictive-adaptive.md)")
-def test_predictive_adaptive_holds_the_load_short_of_the_goal_after_an_arms_crash(grid_rows):
-    assert grid_rows[3]["task_err_overshoot"] <= faults.TOLERANCE_M
+def test_predictive_adaptive_brakes_the_load_short_of_the_goal_after_an_arms_crash(grid_rows):
+    """Arm 2 crashes at 8 s with the load at ≈ 1.28 m, 0.43 m/s, 1.7 m before the goal.
+    Overshoot: the target's own bound (the goals' 5 cm; measured 0 — the load stops 1.69 m
+    short). Braking distance under 10 cm: the brake decelerates the load at ≈ k_b/2 = 20 s⁻¹
+    (robot.rs, BRAKE_RATE), 2.2 cm from 0.43 m/s, plus the 6 steps of the silence bound at 10 %
+    drops and latency 2 (0.3 cm); measured 2.8 cm here and at most 5.8 cm over every arm's
+    crash in the study (arm 1's). The old law, a zeroed acceleration, coasted 0.6-2.9 m, so
+    10 cm separates the two with room for the arms' differences. At rest:
+    under 1 cm/s over the last second (faults.REST_M_S), and from 2 s after the crash on."""
+    r = grid_rows[3]
+    assert r["task_err_overshoot"] <= faults.TOLERANCE_M and r["fault_overshoot_m"] <= faults.TOLERANCE_M, r
+    assert r["fault_travel_after_crash_m"] < 0.10, r
+    assert r["fault_at_rest"] and r["fault_speed_after_crash_m_s"] < faults.REST_M_S, r
+    assert r["fault_meets_target"], r
 
 
 def test_random_el_observer_crashes_stop_without_overshoot_and_say_so():

@@ -345,22 +345,111 @@ fn bad_input_is_refused_and_weak_conditions_are_warned() {
     assert!(has("2 step(s) after their reading"), "{:#?}", out.warnings);
 }
 
-/// A crashed coordinator leaves the others without answers: after STALE_STEPS they hold still
-/// (zero acceleration, zero wrench) instead of repeating the last command for ever, and say so.
-#[test]
-fn robots_hold_still_when_the_coordinator_falls_silent() {
-    let mut s = scenario(spec(4), 4, 1.0);
-    s.channel.crashes = vec![coop_core::net::Crash { robot: 0, t_s: 0.3 }];
-    let out = run(s, &mut Silent).unwrap();
+/// A move short enough for a test and as fast as the reproduction's: 0.5 m in 2 s from 0.5 s
+/// (the septic law's peak 35/16 · 0.25 = 0.55 m/s at 1.5 s, when the arm crashes below).
+const QUICK: MoveSpec = MoveSpec {
+    from: [0.0, 0.0, 0.0],
+    to: [0.5, 0.0, 0.0],
+    t0_s: 0.5,
+    duration_s: 2.0,
+};
+const CRASH_S: f64 = 1.5;
+
+/// The quick move with `robot`'s crash at [`CRASH_S`], to 3 s: 1500 steps after the crash,
+/// so the one-byte step tags wrap five times.
+fn crash_run(robot: u32) -> coop_core::sim::RunOutput {
+    let mut p = spec(4);
+    p.reference = QUICK;
+    let mut s = scenario(p, 4, 3.0);
+    s.channel.crashes = vec![coop_core::net::Crash {
+        robot,
+        t_s: CRASH_S,
+    }];
+    run(s, &mut Silent).unwrap()
+}
+
+fn speed(r: &Recording, k: usize) -> f64 {
+    r[Col::PayloadTwist][3 * k].hypot(r[Col::PayloadTwist][3 * k + 1])
+}
+
+/// What every run with a crash must show: the survivors report `team_stopped` with `why`; from
+/// a few steps after the crash (the silence bound, 4 steps here, and the Stop's round trip)
+/// every survivor brakes at every sample (the `braking` probe: 2, stopped) — no answer is
+/// applied again, however often the tags wrap; the load goes on less than 5 cm past where it
+/// was at the crash (its speed 0.55 m/s over k_v = 20 s⁻¹ is 2.8 cm, plus the steps before
+/// the brake) and is at rest (under 1 cm/s) from 0.5 s after the crash to the end.
+#[track_caller]
+fn assert_stops(out: &coop_core::sim::RunOutput, crashed: usize, why: &str) {
+    let stopped: Vec<_> = out
+        .warnings
+        .iter()
+        .filter(|w| w.code == "team_stopped")
+        .collect();
     assert!(
-        out.warnings.iter().any(|w| w.text.contains("held still")),
-        "{:?}",
+        stopped.iter().any(|w| w.text.contains(why)),
+        "{:#?}",
         out.warnings
     );
-    // The load does not run away: its speed at the end stays that of a few held steps.
+    assert!(
+        stopped
+            .iter()
+            .all(|w| w.text.contains("braked its tool to rest")),
+        "{stopped:#?}"
+    );
     let r = &out.recording;
-    let last = r.len() - 1;
-    let v = (r[Col::PayloadTwist][3 * last].powi(2) + r[Col::PayloadTwist][3 * last + 1].powi(2))
-        .sqrt();
-    assert!(v < 0.05, "load speed {v} m/s after the crash");
+    let (braking, width) = probe(r, "braking");
+    assert_eq!(width, 1);
+    let k_crash = r.t_s.iter().position(|&t| t >= CRASH_S).unwrap();
+    let k_stop = k_crash + 10;
+    for k in k_stop..r.len() {
+        for i in (0..4).filter(|&i| i != crashed) {
+            let b = braking[k * r.n + i];
+            assert_eq!(b, 2.0, "robot {i} at t = {} s: braking = {b}", r.t_s[k]);
+            assert!(row(r, "delay_steps", k, i)[0].is_nan());
+            assert_eq!(row(r, "mu", k, i), [0.0; 3]);
+        }
+        assert!(braking[k * r.n + crashed].is_nan());
+    }
+    let x = |k: usize| r[Col::PayloadPose][3 * k];
+    let on = (k_crash..r.len()).map(x).fold(f64::MIN, f64::max) - x(k_crash);
+    let v_crash = speed(r, k_crash);
+    let k_rest = r.t_s.iter().position(|&t| t >= CRASH_S + 0.5).unwrap();
+    let v_late = (k_rest..r.len()).map(|k| speed(r, k)).fold(0.0, f64::max);
+    println!(
+        "robot {crashed} crashed at {CRASH_S} s (load at {:.3} m, {v_crash:.3} m/s): it went on \
+         {on:.4} m; from 0.5 s after the crash its speed stays under {v_late:.2e} m/s",
+        x(k_crash)
+    );
+    assert!(v_crash > 0.5, "{v_crash}");
+    assert!(on < 0.05, "the load went on {on} m after the crash");
+    assert!(v_late < 0.01, "{v_late} m/s");
+}
+
+/// A crashed coordinator leaves the others without answers: each leaf applies its last one
+/// for at most the silence bound, then takes the coordinator to have crashed, brakes its tool
+/// to rest from its own joint velocities and holds it there, and says so. (Zero acceleration,
+/// the law before, is not a brake: computed torque for ā = 0 keeps each tool's velocity, and
+/// the load coasted on 2.94 m in the reproduction's study.)
+#[test]
+fn the_leaves_brake_to_rest_when_the_coordinator_crashes() {
+    let out = crash_run(0);
+    assert_stops(&out, 0, "the coordinator fell silent for more than 4 steps");
+}
+
+/// A crashed leaf is noticed by the coordinator (silent for more than the channel's bound),
+/// its frozen uplink is dropped, and the team stops; no answer computed from the dead arm's
+/// last reading is ever applied — before, the coordinator kept that uplink and tagged every
+/// answer with its step mod 256, and for 11 steps in every 256 an old answer read as fresh.
+/// The run wraps the tag five times after the crash.
+#[test]
+fn a_crashed_leaf_stops_the_team_and_no_stale_answer_is_applied_across_the_tags_wrap() {
+    let out = crash_run(2);
+    assert_stops(&out, 2, "robot 2 fell silent for more than 4 steps");
+    assert!(
+        out.warnings.iter().any(
+            |w| w.code == "team_stopped" && w.text.contains("the coordinator stopped the team")
+        ),
+        "{:#?}",
+        out.warnings
+    );
 }

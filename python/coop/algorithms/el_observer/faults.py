@@ -28,9 +28,10 @@ CRASH_T_S = 8.0
 NO_CRASH = -1
 ALGORITHMS = ("el_observer", "predictive_adaptive")
 #: The warning with which a robot of each algorithm says it stopped the team (el_observer: a
-#: silent neighbour taken as crashed, the stop flooded; predictive_adaptive: a leaf whose
-#: coordinator's answers are too old holds its command still).
-STOP_CODES = {"el_observer": "team_stopped", "predictive_adaptive": "coordinator_stale"}
+#: silent neighbour taken as crashed, the stop flooded; predictive_adaptive: a silent leaf taken
+#: as crashed by the coordinator, which tells the others to stop, or a silent coordinator taken
+#: as crashed by a leaf).
+STOP_CODES = {"el_observer": "team_stopped", "predictive_adaptive": "team_stopped"}
 #: Warnings the verdict gives from the truth: no robot said them.
 VERDICT_CODES = frozenset({"goal_missed", "valid_but_wrong"})
 #: The goals' tolerance (m), as ``manipulation::move_goals`` sets it.

@@ -47,14 +47,17 @@ impl Algorithm for PredictiveAdaptiveSpec {
 
     /// The task's goals: the reference moves the load's body-frame origin O (the reproduction's
     /// "task is the load's body-frame origin against the reference"), so the goals of
-    /// [`manipulation::move_goals`] are judged at O; no estimate is vouched for. The only fault
-    /// a robot notices is a silent coordinator: a leaf holds its command still (zero
-    /// acceleration and wrench) once its last answer is more than [`STALE_STEPS`] steps old,
-    /// the data behind it [`delay_steps`] older still. (The coordinator does not notice a
-    /// silent leaf: it keeps using its last uplink.)
+    /// [`manipulation::move_goals`] are judged at O; no estimate is vouched for. The faults the
+    /// robots notice: a silent robot, taken to have crashed after `silence_steps` (the
+    /// coordinator of a leaf, a leaf of the coordinator), and answers from data more than
+    /// [`STALE_STEPS`] old; the answers are [`delay_steps`] late besides.
     fn judging(&self, team: &Team<'_>) -> Judging {
-        let late = delay_steps(team.channel.latency_rounds, team.rounds_per_step);
-        let steps = STALE_STEPS + u64::from(late) + 1;
+        let late = u64::from(delay_steps(
+            team.channel.latency_rounds,
+            team.rounds_per_step,
+        ));
+        let silence = manipulation::silence_steps(team.rounds_per_step, team.channel);
+        let steps = STALE_STEPS.max(silence) + late + 1;
         Judging {
             checks: Vec::new(),
             goals: manipulation::move_goals(&self.reference, LoadPoint::Origin),
@@ -137,6 +140,7 @@ pub fn config(
         robot,
         coordinator_id: spec.coordinator,
         coordinator,
+        silence_steps: manipulation::silence_steps(setup.rounds_per_step, setup.channel),
     }
 }
 
@@ -155,8 +159,10 @@ pub fn load_guess(setup: &Setup<'_>, spec: &PredictiveAdaptiveSpec) -> [f64; 4] 
 }
 
 /// Checks that need the built graph: a star centred on the coordinator (the centralized
-/// algorithm's topology: every robot talks to the coordinator and to nobody else), and enough
-/// rounds to communicate at all.
+/// algorithm's topology: every robot talks to the coordinator and to nobody else), enough
+/// rounds to communicate at all, and answers that can arrive within [`STALE_STEPS`] of their
+/// readings — else no robot would ever apply one, and the one-byte step tags could alias
+/// (they are exact for data less than 256 steps old: `msg`).
 pub fn check(setup: &Setup<'_>, spec: &PredictiveAdaptiveSpec) -> Result<(), ScenarioError> {
     setup.require_task_dof("predictive_adaptive")?;
     let n = setup.n() as u32;
@@ -184,6 +190,19 @@ pub fn check(setup: &Setup<'_>, spec: &PredictiveAdaptiveSpec) -> Result<(), Sce
             "rounds_per_step",
             "predictive_adaptive needs at least one communication round per step (3 for same-step \
              data at latency 1)",
+        ));
+    }
+    let late = delay_steps(setup.channel.latency_rounds, setup.rounds_per_step);
+    if u64::from(late) > STALE_STEPS {
+        return Err(ScenarioError::new(
+            "channel.latency_rounds",
+            format!(
+                "with latency_rounds = {} and rounds_per_step = {} the coordinator's answers \
+                 arrive {late} steps after the readings they answer: more than the {STALE_STEPS} \
+                 after which a robot no longer applies an answer, so no robot would ever move \
+                 (rounds_per_step ≥ 2·latency_rounds + 1 gives same-step answers)",
+                setup.channel.latency_rounds, setup.rounds_per_step
+            ),
         ));
     }
     Ok(())
@@ -349,8 +368,9 @@ mod tests {
     use crate::verdict::GoalMeasure;
 
     /// The goals are the move's, at O (the point the reference moves), and the detection delay
-    /// is the leaves' stale bound plus the answers' lateness (one step at latency 2 with three
-    /// rounds per step).
+    /// is the longer of the stale bound (10 steps) and the silence bound (4 on this perfect
+    /// channel: ⌈(2·3 + 2)/3⌉ + 1), plus the answers' lateness (one step at latency 2 with
+    /// three rounds per step), plus one.
     #[test]
     fn the_move_goals_are_judged_at_the_origin() {
         let spec = PredictiveAdaptiveSpec {

@@ -7,9 +7,23 @@
 //! - [`Downlink`], coordinator → robot, 6 f64 + the tag: 1 + 1 + 48 = 50 B, on the wire
 //!   25 + 1 + 50 = 76 B.
 //!
+//! - [`PredictiveAdaptiveMsg::Hold`] and [`PredictiveAdaptiveMsg::Stop`], coordinator → robot,
+//!   no payload: 1 B, on the wire 25 + 1 + 1 = 27 B. Sent only when the coordinator cannot
+//!   answer (an uplink more than [`super::agent::STALE_STEPS`] steps old) or has stopped the
+//!   team (a robot fell silent), in place of the downlink: a fault-free run never sends one.
+//!
 //! A leaf sends and receives one of each per step, whatever N; the coordinator receives N − 1
 //! uplinks and sends N − 1 downlinks: (221 + 76)(N − 1) = 297 (N − 1) B per step — centralized,
 //! so linear in N, and measured by the router like any other traffic.
+//!
+//! **The step tags are one byte** (the step mod 256), so that a message's size never depends on
+//! the time. A tag is decoded once, when its message arrives, into the full step (the latest
+//! step up to now with that tag), and only full steps are compared after that. The decoding is
+//! exact while a message's data are less than 256 steps old when it arrives, and the agents
+//! make sure they are: an uplink arrives within ⌈L/R⌉ + 1 steps of its reading, the coordinator
+//! never sends an answer from data more than `STALE_STEPS` old (it sends `Hold` instead), and
+//! the run is refused when the answers could not arrive within `STALE_STEPS` (`build::check`),
+//! so a downlink's data are at most 2·`STALE_STEPS` + 1 < 256 steps old on arrival.
 
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +32,12 @@ use serde::{Deserialize, Serialize};
 pub enum PredictiveAdaptiveMsg {
     Up(Uplink),
     Down(Downlink),
+    /// The coordinator has no answer from data at most `STALE_STEPS` old this step (a robot's
+    /// uplinks were lost, or it has fallen silent and the bound has not yet passed): brake.
+    Hold,
+    /// The coordinator has stopped the team (a robot fell silent for longer than the channel
+    /// explains: a crash): brake to rest and hold, for good.
+    Stop,
 }
 
 /// Robot i's reading and local results of one step, in the world frame.
@@ -80,5 +100,8 @@ mod tests {
         assert_eq!(envelope_len(encoded_len(&up)), 221);
         assert_eq!(encoded_len(&down), 50);
         assert_eq!(envelope_len(encoded_len(&down)), 76);
+        for m in [PredictiveAdaptiveMsg::Hold, PredictiveAdaptiveMsg::Stop] {
+            assert_eq!(envelope_len(encoded_len(&m)), 27);
+        }
     }
 }

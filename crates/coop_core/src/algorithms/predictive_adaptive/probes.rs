@@ -7,7 +7,7 @@ use crate::model::MAX_PARAMS;
 use nalgebra::Vector3;
 
 /// Columns before `f_int` (whose width is 3n).
-const FIXED: usize = MAX_PARAMS + 22;
+const FIXED: usize = MAX_PARAMS + 23;
 
 /// The probes of a team of n, in the order [`ProbeRow`] writes them.
 #[must_use]
@@ -23,10 +23,14 @@ pub fn specs(n: usize) -> Vec<ProbeSpec> {
         // μ_i: the wrench the robot was told to apply on the load (world, N and N·m about its
         // grasp point): its internal part (43) plus its share of the motion.
         p("mu", 3),
-        // Steps between the data behind the applied command and this step (0 = same step).
+        // Steps between the data behind the applied command and this step (0 = same step; NaN
+        // when the robot braked instead).
         p("delay_steps", 1),
         // Least-squares updates refused so far because π̂_i would have left C_r.
         p("rejected", 1),
+        // What the robot did: 0 applied the coordinator's answer, 1 braked (no answer from
+        // data at most STALE_STEPS old), 2 braked, stopped for good (a robot fell silent).
+        p("braking", 1),
         // Coordinator: the load pose z = (x_O, y_O, φ) it estimates from the tools.
         p("z", 3),
         // Coordinator: the tracking error e = z − z_d (16) and ė.
@@ -83,23 +87,26 @@ impl<'a> ProbeRow<'a> {
     pub fn rejected(&mut self, v: f64) {
         self.at(MAX_PARAMS + 6, &[v]);
     }
+    pub fn braking(&mut self, v: f64) {
+        self.at(MAX_PARAMS + 7, &[v]);
+    }
     pub fn z(&mut self, v: &Vector3<f64>) {
-        self.at(MAX_PARAMS + 7, v.as_slice());
+        self.at(MAX_PARAMS + 8, v.as_slice());
     }
     pub fn e(&mut self, v: &Vector3<f64>) {
-        self.at(MAX_PARAMS + 10, v.as_slice());
+        self.at(MAX_PARAMS + 11, v.as_slice());
     }
     pub fn e_dot(&mut self, v: &Vector3<f64>) {
-        self.at(MAX_PARAMS + 13, v.as_slice());
+        self.at(MAX_PARAMS + 14, v.as_slice());
     }
     pub fn p2_hat(&mut self, v: &[f64]) {
-        self.at(MAX_PARAMS + 16, v);
+        self.at(MAX_PARAMS + 17, v);
     }
     pub fn e_p2(&mut self, v: f64) {
-        self.at(MAX_PARAMS + 20, &[v]);
+        self.at(MAX_PARAMS + 21, &[v]);
     }
     pub fn gamma2_trace(&mut self, v: f64) {
-        self.at(MAX_PARAMS + 21, &[v]);
+        self.at(MAX_PARAMS + 22, &[v]);
     }
     pub fn f_int(&mut self, v: &[Vector3<f64>]) {
         for (j, w) in v.iter().enumerate().take(self.n) {

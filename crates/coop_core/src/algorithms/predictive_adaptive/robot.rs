@@ -26,6 +26,17 @@ use crate::agent::ArmSense;
 use crate::model::{ArmModel, MAX_DOF};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
+/// The rate k_b (s⁻¹) at which a braking robot drives its tool twist to rest ([`Robot::brake`]).
+/// The tool's computed torque brakes only its own operational inertia Λ̂_i, and the load, with
+/// a crashed arm limp on it, is about as heavy again along the move (a 26 kg arm behind or in
+/// front of a 3 kg load, against the survivors' Λ̂ of ≈ 26 kg for the arm along the move and a
+/// few kg across): the load then decelerates at ≈ k_b ΣΛ̂/(ΣΛ̂ + m_load + m_limp) ≈ k_b/2.
+/// 40 s⁻¹ = 2 × the PD's k_v brings that to ≈ 20 s⁻¹: from 0.55 m/s the load goes on 3.1 cm
+/// after a leaf's crash (5.8 cm at 20 s⁻¹; measured, `tests/predictive_adaptive.rs`). An
+/// acceleration gain: stable for k_b·dt < 2 whatever the arm (0.04 at dt = 1 ms), and half the
+/// wrists' lowest contact mode (≈ 80 rad/s).
+pub const BRAKE_RATE: f64 = 40.0;
+
 /// What a robot is built from: its own model (exact kinematics, wrong dynamics), the gains,
 /// the prior of its least squares.
 #[derive(Debug, Clone, PartialEq)]
@@ -299,6 +310,24 @@ impl Robot {
         self.uplink.lambda = pack_sym(&self.lambda);
         self.uplink.lambda_dot = pack_sym(&Matrix3::from_column_slice(lambda_dot.as_slice()));
         self.uplink.s = [s[0], s[1], s[2]];
+    }
+
+    /// The brake, from this robot's own readings only [not in the paper: what a robot does
+    /// without an answer]: ā_i = −k_b ż_i, ż_i = J_i q̇_i its measured tool twist, and μ_i = 0,
+    /// through the same computed torque as [`Robot::torque`] ([`BRAKE_RATE`]: k_b). Computed
+    /// torque makes the tool's rate J q̈ = ā + Λ̂⁻¹(μ − F), F its wrench on the load, so every
+    /// tool decays towards rest while the load, which feels only the wrists, is dragged to rest
+    /// with them. μ = 0 lets the squeeze go (the desired internal wrenches balance only with
+    /// every arm pushing) and leaves each tool compliant to what the others do, so whatever
+    /// internal force is left relaxes (measured: ≈ 0.1 N once at rest); asking μ = F instead
+    /// (cancelling the load's push) brakes as fast but holds the arms' disagreement as a squeeze
+    /// for good (measured: 23–60 N after a leaf's crash). Zero acceleration is not a brake:
+    /// computed torque for ā = 0 keeps the tool's velocity. Nothing pulls a braked tool back:
+    /// with no gravity in the plane and no position target it holds where it came to rest.
+    #[must_use]
+    pub fn brake(&self) -> [f64; MAX_DOF] {
+        let v = Vector3::from(self.uplink.twist);
+        self.torque(&(-BRAKE_RATE * v), &Vector3::zeros())
     }
 
     /// Block i of (42)–(47) for the coordinator's (ā_i, μ_i): see the module doc.
