@@ -137,8 +137,8 @@ def test_validation_refuses_a_disconnected_graph_before_the_run():
 def test_a_crashed_arm_is_noticed_and_the_team_stops_without_overshoot(robot):
     """Arm ``robot`` crash-stops at 8 s, mid-move (robot 0 is the only one that knows the
     reference). Its neighbour notices the silence within the bound derived from the channel,
-    the stop floods the team, and every survivor holds the load where it was: never more than
-    5 cm past the goal (the verdict's overshoot goal holds; it went to 3.8 m before), the move
+    the stop floods the team, and every survivor brakes its arm to rest and holds it: never more
+    than 5 cm past the goal (the verdict's overshoot goal holds; it went to 3.8 m before), the move
     unfinished and said so (``team_stopped``, and the verdict's ``goal_missed`` for the
     position), the summary's metrics finite over the live robots."""
     from coop.algorithms.el_observer.metrics import summary
@@ -152,9 +152,12 @@ def test_a_crashed_arm_is_noticed_and_the_team_stops_without_overshoot(robot):
     assert res.payload.com[:, 0].max() < 3.0 + 0.05
     goals = {g["name"]: g["reached"] for g in res.verdict()["goals"]}
     assert goals == {"position": False, "overshoot": True}, goals
-    # It stopped: over the last second the load creeps (≈ 5 mm/s measured) back towards where
-    # the survivors' estimates put the stop, never at the move's speed (0.44 m/s at its peak).
+    # It stopped: under 1 cm/s over the last second (measured 0.4 mm/s; under 1 cm/s from
+    # ≈ 0.2 s after the crash, 3.3-3.5 cm on), against 0.44 m/s at the crash. The brake
+    # (BRAKE_RATE = 20 s⁻¹) takes 2.2 cm from that speed, the silence bound 4 steps more; under
+    # 10 cm leaves room for the limp arm and is far below the 0.37 m the frozen reference went.
     assert np.abs(res.payload.twist[-1000:, 0]).max() < 1e-2
+    assert res.payload.com[:, 0].max() < res.payload.com[np.searchsorted(res.t, 8.0), 0] + 0.10
     s = summary(res)
     assert np.isfinite(s["task_err_final_m"]) and np.isfinite(s["observer_err_final"]), s
 

@@ -115,6 +115,19 @@ pub struct ElObserverAgent {
 /// with this half-range (rad).
 const REST_HALF_RANGE_RAD: f64 = std::f64::consts::PI;
 
+/// The rate k_b (s⁻¹) of a stopped robot's brake. Stopped, a robot's law (24)–(26) is given
+/// ẋ_r = ẋ_i and ẍ_r = −k_b ẋ_i, ẋ_i = J_i q̇_i its own measured load-point velocity, and
+/// Δτ_i = 0: then q̃_σ has no task part, and τ = Y π̂ is computed torque for the load point's
+/// velocity to decay at k_b — a damping through the arm's model M̂ (≈ 400 N·s/m on a 20 kg
+/// base at 20 s⁻¹) where the velocity feedback k_q alone is 8 N·s/m (a 2.5 s time constant, and
+/// the swing and creep the first stop showed). Stable for k_b·dt < 2 whatever the arm (an
+/// acceleration, like predictive_adaptive's K_v, whose 20 s⁻¹ it takes); far below the
+/// wrists' contact modes (≈ 80–260 rad/s). From 0.45 m/s (the fastest move the studies draw)
+/// the load point goes on ≈ |ẋ_i|/k_b = 2.2 cm and falls under 1 cm/s after
+/// ln(0.45/0.01)/k_b = 0.19 s, each robot from when it learns of the stop; nothing pulls it
+/// back, so it holds where it came to rest.
+pub const BRAKE_RATE: f64 = 20.0;
+
 /// The fraction of the explicit-feedback stability limit (k·dt/m < 2) that k_q + κ may use.
 pub const KAPPA_STABILITY: f64 = 1.5;
 
@@ -383,9 +396,6 @@ impl Agent for ElObserverAgent {
             .map(|c| self.reference.zeta_dot[c] - g.k_c * sigma_dot[c])
             .collect();
         task::inverse_block(self.cfg.mode, n, &gamma_dot, i, &mut self.w_dot);
-        if self.stopped {
-            self.w_dot = [0.0; 3];
-        }
         // Integrate and tell the neighbours.
         let dt = self.dt_s;
         if !self.frozen {
@@ -418,13 +428,19 @@ impl Agent for ElObserverAgent {
         let qd_v = DVector::from_column_slice(qd);
         let x_dot = &kin.j * &qd_v;
         let h_i = Self::wrench_at_load_point(&sense.wrench_on_load, &kin.rho);
-        let mut x_r_dot = Vector3::from(self.w);
-        let mut x_r_ddot = Vector3::from(self.w_dot);
+        let x_dot3 = Vector3::new(x_dot[0], x_dot[1], x_dot[2]);
+        // Stopped: the brake (see [`BRAKE_RATE`]) from the robot's own joints, not the team's
+        // estimates — so there is no point the survivors can disagree about.
+        let (mut x_r_dot, mut x_r_ddot) = if self.stopped {
+            (x_dot3, -BRAKE_RATE * x_dot3)
+        } else {
+            (Vector3::from(self.w), Vector3::from(self.w_dot))
+        };
         let mut dtau_wrench = Vector3::zeros();
         let mut h_err_plus = Vector3::zeros();
         match self.cfg.mode {
             ElObserverMode::Kinematic => {
-                if self.cfg.kinematic_dtau == KinematicDtau::Wrench {
+                if self.cfg.kinematic_dtau == KinematicDtau::Wrench && !self.stopped {
                     dtau_wrench = h_i;
                 }
             }
@@ -443,11 +459,13 @@ impl Agent for ElObserverAgent {
                 let share = (h_i + self.theta) / n;
                 self.h_int_hat = h_i - share;
                 if self.stopped {
-                    // Stopped: the squeeze is let go (with an arm limp on the load the
+                    // Stopped: Δτ_i = 0. The squeeze is let go (with an arm limp on the load the
                     // survivors' desired wrenches no longer sum to zero, and the force integral
-                    // (41) would drive the load to wherever it stops balancing); each arm carries
-                    // its share of the motion only.
-                    dtau_wrench = share;
+                    // (41) would drive the load to wherever it stops balancing), and so is the
+                    // motion share, which (36) computes for a load without the limp arm: each arm
+                    // brakes itself, the wrists drag the load, and whatever internal force is left
+                    // relaxes against the brake's damping instead of being held (as cancelling the
+                    // wrench, Δτ = J_iᵀ h_i, would hold it).
                 } else {
                     let h_d = Vector3::from(self.cfg.internal_wrench_desired);
                     let h_err = h_d - self.h_int_hat;
@@ -500,10 +518,9 @@ impl Agent for ElObserverAgent {
         let mut tau = &y * &self.pi_hat
             + g.k_q * &q_err
             + j.transpose() * DVector::from_column_slice(dtau_wrench.as_slice());
-        if self.cfg.mode == ElObserverMode::Interaction {
+        if self.cfg.mode == ElObserverMode::Interaction && !self.stopped {
             // (44)–(45): κ_i = ‖Γ_i J_σ† γ − ẋ_i‖ ‖h̃_int + k_f u_f‖ / max(‖q̃_σ‖², ε).
             let w = Vector3::from(self.w);
-            let x_dot3 = Vector3::new(x_dot[0], x_dot[1], x_dot[2]);
             self.kappa =
                 (w - x_dot3).norm() * h_err_plus.norm() / q_err.norm_squared().max(g.epsilon);
             // In discrete time the robust term is a velocity feedback like k_q: explicit
@@ -514,9 +531,14 @@ impl Agent for ElObserverAgent {
             let kappa_max = (KAPPA_STABILITY * m_min / dt - g.k_q).max(0.0);
             self.kappa = self.kappa.min(kappa_max);
             tau += self.kappa * &q_err;
+        } else if self.stopped {
+            self.kappa = 0.0;
         }
-        // (25): π̂̇ = K_π Yᵀ q̃_σ.
-        self.pi_hat += dt * g.k_pi * y.transpose() * &q_err;
+        // (25): π̂̇ = K_π Yᵀ q̃_σ — not while stopped: the brake's ẍ_r is not the derivative of
+        // its ẋ_r, which the update's convergence argument needs, so it would only drift π̂.
+        if !self.stopped {
+            self.pi_hat += dt * g.k_pi * y.transpose() * &q_err;
+        }
         let mut u = [0.0; MAX_DOF];
         u[..dof].copy_from_slice(tau.as_slice());
         Command::Generalized(u)
@@ -541,7 +563,8 @@ impl Agent for ElObserverAgent {
                 "team_stopped",
                 format!(
                     "a robot of the team fell silent for more than {} steps (a crash) and the team \
-                     stopped: it holds the load where it was, and the move was not finished",
+                     stopped: this robot braked its arm to rest from its own joint velocities \
+                     and holds it there, and the move was not finished",
                     self.cfg.silence_steps
                 ),
             ));
