@@ -84,14 +84,15 @@ def test_predictive_adaptive_brakes_the_load_short_of_the_goal_after_an_arms_cra
     short). Braking distance under 10 cm: the brake decelerates the load at ≈ k_b/2 = 20 s⁻¹
     (robot.rs, BRAKE_RATE), 2.2 cm from 0.43 m/s, plus the 6 steps of the silence bound at 10 %
     drops and latency 2 (0.3 cm); measured 2.8 cm here and at most 5.8 cm over every arm's
-    crash in the study (arm 1's). The old law, a zeroed acceleration, coasted 0.6-2.9 m, so
-    10 cm separates the two with room for the arms' differences. At rest:
-    under 1 cm/s over the last second (faults.REST_M_S), and from 2 s after the crash on."""
+    crash in the study (arm 1's). The old law, a zeroed acceleration, went on 2.3-2.9 m (the
+    study on the commit before), so 10 cm separates the two with room for the arms' differences.
+    At rest: under 1 cm/s over the last second (faults.REST_M_S), and from 2 s after the crash on
+    (within 1 s: measured 0.27 s)."""
     r = grid_rows[3]
     assert r["task_err_overshoot"] <= faults.TOLERANCE_M and r["fault_overshoot_m"] <= faults.TOLERANCE_M, r
     assert r["fault_travel_after_crash_m"] < 0.10, r
     assert r["fault_at_rest"] and r["fault_speed_after_crash_m_s"] < faults.REST_M_S, r
-    assert r["fault_meets_target"], r
+    assert r["fault_rest_after_crash_s"] < 1.0 and r["fault_meets_target"], r
 
 
 def test_random_el_observer_crashes_stop_without_overshoot_and_say_so():

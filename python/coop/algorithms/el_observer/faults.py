@@ -39,7 +39,8 @@ TOLERANCE_M = 0.05
 #: The load is at rest when its speed stays under this over the last second (m/s).
 REST_M_S = 0.01
 #: How long after a crash the load's speed is watched from (s): the team has noticed the
-#: silence and braked by then (el_observer brakes a 0.43 m/s load within ≈ 1 s).
+#: silence and braked by then (the row's ``fault_rest_after_crash_s``: 0.9 s at most in the
+#: study, docs/reproductions/el-observer.md).
 AFTER_CRASH_S = 2.0
 
 
@@ -99,17 +100,26 @@ def overshoot_m(res: Any) -> float:
     return float(max(0.0, float(((load_point(res) - b) @ _along(res)).max())))
 
 
-def _after_crash(res: Any, p: np.ndarray) -> tuple[float, float]:
-    """The load's largest speed from :data:`AFTER_CRASH_S` after the first crash on (m/s), and
-    how far its point went on along the move after the crash (m); NaN without a crash."""
+def _after_crash(res: Any, p: np.ndarray) -> tuple[float, float, float]:
+    """The load's largest speed from :data:`AFTER_CRASH_S` after the first crash on (m/s), how
+    far its point went on along the move after the crash (m), and how long after the crash its
+    speed fell under :data:`REST_M_S` for good (s; NaN if it never did); NaN without a crash."""
+    nan = float("nan")
     crashes = res.scenario.get("channel", {}).get("crashes", [])
     if not crashes:
-        return float("nan"), float("nan")
+        return nan, nan, nan
     t_crash = min(float(c["t_s"]) for c in crashes)
     later, since = res.t >= t_crash + AFTER_CRASH_S, res.t >= t_crash
-    after = float(np.linalg.norm(res.payload.twist[later, :2], axis=1).max()) if later.any() else float("nan")
-    travel = float(((p[since] - p[since][0]) @ _along(res)).max()) if since.any() else float("nan")
-    return after, travel
+    speed = np.linalg.norm(res.payload.twist[:, :2], axis=1)
+    after = float(speed[later].max()) if later.any() else nan
+    travel = float(((p[since] - p[since][0]) @ _along(res)).max()) if since.any() else nan
+    moving = np.nonzero(speed[since] >= REST_M_S)[0]
+    t_since = res.t[since]
+    if not since.any() or (len(moving) and moving[-1] + 1 >= len(t_since)):
+        rest = nan
+    else:
+        rest = float(t_since[moving[-1] + 1] - t_crash) if len(moving) else 0.0
+    return after, travel, rest
 
 
 def row(res: Any) -> dict[str, Any]:
@@ -119,7 +129,8 @@ def row(res: Any) -> dict[str, Any]:
     predictive_adaptive): robots alive; the overshoot and the load point's distance from the
     move's end at the end (m); its largest speed over the last second and whether that is rest,
     and from :data:`AFTER_CRASH_S` after the first crash on; how far it went on along the move
-    after that crash (its braking distance, m; both NaN without a crash);
+    after that crash (its braking distance, m) and how long after it the load came to rest (s,
+    under :data:`REST_M_S` for good; all three NaN without a crash);
     whether a robot said the team stopped (:data:`STOP_CODES`); the robots' own warning codes;
     ``fault_why`` — for a run that missed a goal, the robots' stop code if they gave it, else
     ``goal_missed`` if only the verdict said so, else empty (silent); and whether the run met
@@ -136,7 +147,7 @@ def row(res: Any) -> dict[str, Any]:
     last = arms.last_second(res)
     speed = float(np.linalg.norm(res.payload.twist[last, :2], axis=1).max())
     over = overshoot_m(res)
-    after, travel = _after_crash(res, p)
+    after, travel, rest = _after_crash(res, p)
     stop_said = stop in codes
     why = "" if reached else stop if stop_said else "goal_missed" if "goal_missed" in codes else ""
     return {
@@ -147,6 +158,7 @@ def row(res: Any) -> dict[str, Any]:
         "fault_at_rest": speed < REST_M_S,
         "fault_speed_after_crash_m_s": after,
         "fault_travel_after_crash_m": travel,
+        "fault_rest_after_crash_s": rest,
         "fault_stop_said": stop_said,
         "fault_codes": ",".join(said),
         "fault_why": why,

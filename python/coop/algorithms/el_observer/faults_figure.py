@@ -1,8 +1,8 @@
 """The figure of the manipulator fault study (``docs/studies/figures/el-observer-faults-paths.png``):
 how far along the move each algorithm's load point is over time, on a perfect channel, without a
 crash and with arm 0's or arm 2's crash at :data:`~coop.algorithms.el_observer.faults.CRASH_T_S`
-— el_observer brakes and holds, predictive_adaptive's leaves zero their commanded acceleration
-and the load coasts past the goal.
+— both stop the team and brake the load to rest within centimetres of where it was at the
+crash.
 
     python -m coop.algorithms.el_observer.faults_figure out.png     # ≈ 30 s here
 """
