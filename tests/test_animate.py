@@ -47,7 +47,8 @@ def fr():
     """franchi with short phases (z_C estimates from t ≈ 13.5 s), lossy links, a scheduled
     link failure (for good: a link that comes back makes the team identify again) and a crash,
     sampled every 0.5 s: 45 samples."""
-    sc = franchi.scenario(6, 0.0, phases={"spin_s": 10.0, "inertia_s": 3.0, "observe_s": 5.0, "mass_s": 2.0})
+    sc = franchi.scenario(6, 0.0, phases={"spin_s": 10.0, "inertia_s": 3.0, "observe_s": 5.0, "mass_s": 2.0,
+                                            "max_extensions": 0})
     sc = sc.replace(duration_s=22.0, record=coop.Record(every=50, channels=["payload", "robots", "forces", "estimates",
                                                                             "network"]),
                     channel=coop.Channel(drop_prob=0.2, link_failures=[coop.LinkFailure(0, 2, 5.0, 30.0)],

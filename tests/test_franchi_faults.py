@@ -69,12 +69,16 @@ def test_a_third_of_the_team_crashing_is_survived(t_s):
 
 
 def test_a_crash_too_late_to_re_identify_is_said_and_nothing_is_valid():
-    # The default run ends 20 s into tracking; a crash at 70 s leaves no time to repeat.
+    # The default run ends 20 s into tracking; a crash at 70 s leaves no time to repeat z_C and
+    # m (n̂ and Σ‖ẑ_i‖² are learnt again over the survivors, J is the load's: those stay valid,
+    # and right).
     d = pf.scenario(6).to_dict()
     d["channel"] = {"crashes": [{"robot": 4, "t_s": 70.0}]}
     res = coop.run(d)
     alive, valid, *_ = final(res)
-    assert np.all(valid[alive] == 0), valid
+    repeated = 8 | 16 | 32  # z_C, m, tracking
+    assert np.all(valid[alive].astype(int) & repeated == 0), valid
+    assert res.summary()["valid_but_wrong"] == 0
     assert any("did not finish before the run ended" in w for w in res.warnings), res.warnings
     m = analysis.franchi_metrics(res)
     assert m["robots_invalid"] == 5 and m["robots_alive"] == 5

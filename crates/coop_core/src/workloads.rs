@@ -128,6 +128,9 @@ fn franchi_spec(w: Workload, n: usize) -> FranchiSpec {
     f.estimator.lls_k_f = 10.0;
     f.estimator.warmup_s = 0.5;
     let forever = 1e9;
+    // Fixed phases: the warm-up is counted in steps, and a benchmark times a phase, not the
+    // team's judgement of when to leave it.
+    f.phases.max_extensions = 0;
     match w {
         Workload::FranchiSpin => f.phases.spin_s = forever,
         Workload::FranchiObserve => {

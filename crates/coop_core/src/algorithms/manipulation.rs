@@ -158,6 +158,7 @@ pub fn move_goals(
             unit: "m",
             from_s: r.t0_s + r.duration_s + SETTLE_S,
             window_s: f64::INFINITY,
+            due: None,
         },
         Goal {
             name: "overshoot",
@@ -174,6 +175,7 @@ pub fn move_goals(
             unit: "m",
             from_s: 0.0,
             window_s: f64::INFINITY,
+            due: None,
         },
     ]
 }

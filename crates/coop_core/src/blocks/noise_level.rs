@@ -41,6 +41,12 @@ impl NoiseLevel {
     pub fn std(&self) -> f64 {
         self.var.max(0.0).sqrt()
     }
+
+    /// How many second differences the estimate holds (up to the time constant's worth).
+    #[must_use]
+    pub fn samples(&self) -> f64 {
+        self.weight
+    }
 }
 
 #[cfg(test)]

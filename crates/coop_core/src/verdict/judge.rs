@@ -241,10 +241,31 @@ fn goal_error(m: &GoalMeasure, rec: &Recorded<'_>, k: usize) -> Option<f64> {
     })
 }
 
+/// The time from which every live robot's probe has held `due.value` to the end (`None`: not
+/// at the end; `Some(None)`: the probe was not recorded).
+fn due_since(due: &super::GoalDue, rec: &Recorded<'_>) -> Option<Option<f64>> {
+    let Some((width, data)) = rec.estimate(due.probe) else {
+        return Some(None);
+    };
+    let (n, t) = (rec.n, rec.t_s);
+    let holds = |k: usize| {
+        (0..n).all(|i| !rec.alive(k, i) || data[(k * n + i) * width] == due.value)
+            && (0..n).any(|i| rec.alive(k, i))
+    };
+    let mut since = None;
+    for k in (0..t.len()).rev() {
+        if !holds(k) {
+            break;
+        }
+        since = Some(t[k]);
+    }
+    since.map(Some)
+}
+
 fn judge_goal(goal: &Goal, rec: &Recorded<'_>) -> GoalVerdict {
     let t = rec.t_s;
     let end = t.last().copied().unwrap_or(0.0);
-    let from = goal.from_s.max(end - goal.window_s);
+    let mut from = goal.from_s.max(end - goal.window_s);
     let mut out = GoalVerdict {
         name: goal.name,
         what: goal.what.clone(),
@@ -263,6 +284,35 @@ fn judge_goal(goal: &Goal, rec: &Recorded<'_>) -> GoalVerdict {
             goal.from_s
         ));
         return out;
+    }
+    if let Some(due) = &goal.due {
+        match due_since(due, rec) {
+            // Not recorded: the plan's time stands.
+            Some(None) => {}
+            Some(Some(since)) if since + due.after_s <= end => {
+                from = from.max(since + due.after_s);
+                out.from_s = from;
+            }
+            Some(Some(since)) => {
+                out.reached = Some(false);
+                out.error = f64::INFINITY;
+                out.why = Some(format!(
+                    "the task started at t = {since:.2} s, too late to be judged {} s into it \
+                     before the run ended at {end:.2} s",
+                    due.after_s
+                ));
+                return out;
+            }
+            None => {
+                out.reached = Some(false);
+                out.error = f64::INFINITY;
+                out.why = Some(format!(
+                    "the task never started (the robots' `{}` was not {} at the end of the run)",
+                    due.probe, due.value
+                ));
+                return out;
+            }
+        }
     }
     let mut worst = 0.0f64;
     for k in (0..t.len()).filter(|&k| t[k] >= from) {
@@ -367,6 +417,7 @@ mod tests {
             unit: "m/s",
             from_s,
             window_s,
+            due: None,
         };
         let v = GoalMeasure::Velocity {
             v_des_m_s: [0.2, 0.0],

@@ -98,6 +98,18 @@ pub struct Goal {
     pub from_s: f64,
     /// The span at the end of the run over which it must hold (∞: from `from_s` on).
     pub window_s: f64,
+    /// When the task starts is the robots' to say (phases that last as long as they need): the
+    /// goal is due `after_s` after every live robot's probe `probe` last took the value `value`
+    /// for good; a run past `from_s` in which that never happened missed it.
+    pub due: Option<GoalDue>,
+}
+
+/// The robots' own account of when a task starts ([`Goal::due`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GoalDue {
+    pub probe: &'static str,
+    pub value: f64,
+    pub after_s: f64,
 }
 
 /// What an algorithm has judged, for one scenario.

@@ -44,13 +44,16 @@ fn check_warning(c: &CheckVerdict, n: usize) -> Option<Warning> {
 
 fn goal_warning(g: &GoalVerdict) -> Option<Warning> {
     (g.reached == Some(false)).then(|| {
+        let how = match &g.why {
+            Some(why) => why.clone(),
+            None => format!(
+                "off by up to {:.4} {} over t = {:.2}…{:.2} s (tolerance {} {})",
+                g.error, g.unit, g.from_s, g.to_s, g.tolerance, g.unit
+            ),
+        };
         Warning::new(
             "goal_missed",
-            format!(
-                "the task was not reached: {} — off by up to {:.4} {} over t = {:.2}…{:.2} s \
-                 (tolerance {} {})",
-                g.what, g.error, g.unit, g.from_s, g.to_s, g.tolerance, g.unit
-            ),
+            format!("the task was not reached: {} — {how}", g.what),
         )
     })
 }

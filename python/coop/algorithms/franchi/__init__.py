@@ -57,7 +57,7 @@ def Franchi(mode: str | None = None, v_des_m_s: Sequence[float] | None = None, o
 #: twice the excitation. The defaults are tuned for exact measurements; these trade their
 #: exactness (a small lag bias) for noise rejection.
 FRANCHI_NOISY: dict[str, dict[str, float]] = {
-    "estimator": {"axis_time_s": 0.2, "omega_time_s": 0.2, "min_rel_speed_m_s": 0.05},
+    "estimator": {"axis_time_s": 0.2, "omega_time_s": 0.2},
     "excitation": {"inertia_torque_n_m": 0.1, "force_n": 2.0},
 }
 

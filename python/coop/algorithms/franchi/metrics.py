@@ -55,9 +55,10 @@ def franchi_truth(res: Any) -> FranchiTruth:
 
 
 def franchi_phase_times(res: Any) -> dict[str, float]:
-    """Start time of each phase (s): from the scenario, except where the robots re-scheduled
-    identification after a membership change (a crash), where it is read off their ``phase``
-    probes (the last time the live robots entered the phase)."""
+    """Start time of each phase (s): read off the robots' ``phase`` probes (the last time the live
+    robots entered the phase: phases extend as the team needs, and repeat after a membership
+    change), from the scenario's plan where the probes were not recorded or differ from it only
+    in phases never reached."""
     ph = res.scenario["algorithm"]["phases"]
     out, t = {}, 0.0
     for name in FRANCHI_PHASES[:-1]:
@@ -65,7 +66,7 @@ def franchi_phase_times(res: Any) -> dict[str, float]:
         t += float(ph[f"{name}_s"])
     out["track"] = t
     phase = res.estimates.get("phase") if hasattr(res, "estimates") else None
-    if phase is not None and phase.size and np.nanmax(phase) == FRANCHI_SETTLE:
+    if phase is not None and phase.size:
         alive = res.robots.alive
         p = np.where(alive, phase[..., 0], np.nan)
         for i, name in enumerate(FRANCHI_PHASES):

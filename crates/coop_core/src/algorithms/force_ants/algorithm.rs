@@ -112,6 +112,7 @@ impl Algorithm for ForceAntsSpec {
                 unit: "1",
                 from_s: GOAL_FROM_S,
                 window_s: GOAL_WINDOW_S,
+                due: None,
             }],
             detection_s: 0.0,
         }

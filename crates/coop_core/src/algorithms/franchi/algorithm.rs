@@ -9,7 +9,7 @@ use crate::algorithms::{Algorithm, Footprint, Launch, Launched, Robots, Setup, T
 use crate::check::{Checked, err, finite, finite_all, non_negative, positive};
 use crate::error::CoreError;
 use crate::record::{TruthColumn, TruthSource};
-use crate::verdict::{Check, Goal, GoalMeasure, Judging, Measure};
+use crate::verdict::{Check, Goal, GoalDue, GoalMeasure, Judging, Measure};
 use crate::warning::Warning;
 
 impl Algorithm for FranchiSpec {
@@ -238,6 +238,12 @@ fn judging(f: &FranchiSpec, team: &Team<'_>) -> Judging {
     };
     let c = &f.control;
     let from_s = f.phases.identification_s() + TRACK_SETTLE_S;
+    // Tracking starts when the robots say so (phases extend as the team needs).
+    let tracking = GoalDue {
+        probe: "phase",
+        value: f64::from(super::phase::Phase::Track as u8),
+        after_s: TRACK_SETTLE_S,
+    };
     let e = &f.estimator;
     let ch = team.channel;
     let r = team.rounds_per_step.max(1);
@@ -269,6 +275,7 @@ fn judging(f: &FranchiSpec, team: &Team<'_>) -> Judging {
                 unit: "m/s",
                 from_s,
                 window_s: TRACK_WINDOW_S,
+                due: Some(tracking),
             },
             Goal {
                 name: "spin",
@@ -280,6 +287,7 @@ fn judging(f: &FranchiSpec, team: &Team<'_>) -> Judging {
                 unit: "rad/s",
                 from_s,
                 window_s: TRACK_WINDOW_S,
+                due: Some(tracking),
             },
         ],
         detection_s: steps as f64 * team.dt_s,

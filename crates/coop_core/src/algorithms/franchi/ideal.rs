@@ -108,6 +108,8 @@ impl Agent for FranchiIdealAgent {
             n,
             valid: f64::from(valid::ALL),
             zc_excitation: f64::NAN,
+            zc_bound: f64::NAN,
+            noise_std: f64::NAN,
         };
         Command::Force(f)
     }

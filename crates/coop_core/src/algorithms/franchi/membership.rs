@@ -122,6 +122,48 @@ impl Schedule {
         }
     }
 
+    /// The first step of the phase after the one step `step` is in, on the current schedule
+    /// (`None` while settling or tracking).
+    #[must_use]
+    pub fn phase_end(&self, p: &FranchiPhases, dt_s: f64, step: u64) -> Option<u64> {
+        let Segment::Normal {
+            base_step,
+            base_t_s,
+            ..
+        } = *self.segment(step)
+        else {
+            return None;
+        };
+        let (phase, _) = self.at(p, dt_s, step);
+        if !phase.is_identification() || phase == Phase::Settle {
+            return None;
+        }
+        let t_end = Phase::start_s(p, phase) + p.duration_s(phase);
+        // The first step whose time on this segment reaches t_end (as `Phase::at` rounds).
+        let mut k = base_step + ((t_end - base_t_s) / dt_s).floor().max(0.0) as u64;
+        while self.at(p, dt_s, k).0 == phase {
+            k += 1;
+        }
+        while k > step + 1 && self.at(p, dt_s, k - 1).0 != phase {
+            k -= 1;
+        }
+        Some(k)
+    }
+
+    /// Extends the phase that ends at step `end` by `chunk_s` (at most its duration): from `end`
+    /// on, the same phase runs again over its last `chunk_s`, so that an excitation periodic
+    /// in `chunk_s` goes on without a jump.
+    pub fn extend(&mut self, p: &FranchiPhases, dt_s: f64, end: u64, chunk_s: f64) {
+        let (phase, _) = self.at(p, dt_s, end.saturating_sub(1));
+        let t_end = Phase::start_s(p, phase) + p.duration_s(phase);
+        let chunk = chunk_s.min(p.duration_s(phase));
+        self.push(Segment::Normal {
+            from: end,
+            base_step: end,
+            base_t_s: t_end - chunk,
+        });
+    }
+
     fn push(&mut self, s: Segment) {
         if usize::from(self.len) == KEPT {
             self.segs.copy_within(1.., 0);
@@ -198,6 +240,7 @@ mod tests {
             inertia_s: 1.0,
             observe_s: 1.0,
             mass_s: 1.0,
+            max_extensions: 0,
         }
     }
 
@@ -286,6 +329,23 @@ mod tests {
         assert_eq!(s.at(&p, dt, resume + 199).0, Phase::Spin);
         assert_eq!(s.at(&p, dt, resume + 201).0, Phase::Inertia);
         assert_eq!(s.at(&p, dt, resume + 501).0, Phase::Track);
+    }
+
+    #[test]
+    fn an_extended_phase_runs_its_last_chunk_again_then_goes_on() {
+        let (p, dt) = (phases(), 0.01);
+        let mut s = Schedule::new();
+        // The inertia phase: steps 200..300.
+        assert_eq!(s.phase_end(&p, dt, 250), Some(300));
+        s.extend(&p, dt, 300, 0.5);
+        assert_eq!(s.at(&p, dt, 299).0, Phase::Inertia);
+        let (ph, t_in) = s.at(&p, dt, 300);
+        assert_eq!(ph, Phase::Inertia);
+        assert!((t_in - 0.5).abs() < 1e-9, "{t_in}");
+        assert_eq!(s.phase_end(&p, dt, 320), Some(350));
+        assert_eq!(s.at(&p, dt, 349).0, Phase::Inertia);
+        assert_eq!(s.at(&p, dt, 350).0, Phase::Observe);
+        assert_eq!(s.phase_end(&p, dt, 600), None);
     }
 
     #[test]

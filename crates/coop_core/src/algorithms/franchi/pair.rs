@@ -24,6 +24,10 @@ pub const SLOTS: usize = 8;
 /// Consecutive samples above the gate before the first axis is taken.
 pub const ACQUIRE: u32 = 20;
 
+/// A sample's relative speed must be this many times its noise (√2 σ̂) to carry a direction
+/// (at 4, the angle's noise is below 1/4 rad and its sign is right but for a 3-σ event).
+pub const ACQUIRE_SNR: f64 = 4.0;
+
 /// After identification, a sample is taken to carry a direction only if the relative speed the
 /// load's turn should give is this many times its noise (the angle's noise is then below
 /// 1/SNR_GATE rad per sample).
@@ -140,12 +144,18 @@ impl PairTracker {
         let zdot = v_own - v_j;
         self.rel_vel = Some(zdot);
         let speed = zdot.norm();
+        // The gate: the user's floor, or the relative velocity's own noise (√2 σ̂ per component)
+        // times ACQUIRE_SNR, whichever is higher — a sample below it has no usable direction.
+        // Exact velocities leave only the floor: every turn, however slow, has a direction.
+        let gate = g
+            .min_rel_speed_m_s
+            .max(ACQUIRE_SNR * std::f64::consts::SQRT_2 * noise_std_m_s);
         let predicted = self.axis.map(|_| self.angle_rad + self.rate_rad_s * h);
         // The measured (unwrapped) angle of u_ij this step, when the sample has a direction.
         let mut measured = None;
         // A direction is trusted only after ACQUIRE consecutive samples above the gate: one
         // noise spike over the gate would otherwise start the tracker on a random axis.
-        self.above = if speed >= g.min_rel_speed_m_s {
+        self.above = if speed >= gate {
             self.above.saturating_add(1)
         } else {
             0
@@ -160,15 +170,12 @@ impl PairTracker {
             || match (self.d_m, omega_rad_s) {
                 (Some(d), Some(w)) => {
                     let expected = w.abs() * d;
-                    expected >= g.min_rel_speed_m_s
+                    expected >= gate
                         && expected >= SNR_GATE * std::f64::consts::SQRT_2 * noise_std_m_s
                 }
                 _ => true,
             };
-        if expected_ok
-            && speed >= g.min_rel_speed_m_s
-            && (predicted.is_some() || self.above >= ACQUIRE)
-        {
+        if expected_ok && speed >= gate && (predicted.is_some() || self.above >= ACQUIRE) {
             // ȳ_ij = ż^⊥/‖ż‖, and u_ij = ±ȳ_ij.
             let y_bar = perp(&zdot) / speed;
             match predicted {

@@ -49,6 +49,14 @@ pub const PROBES: &[ProbeSpec] = &[
         name: "zc_excitation",
         width: 1,
     },
+    ProbeSpec {
+        name: "zc_bound",
+        width: 1,
+    },
+    ProbeSpec {
+        name: "noise_std",
+        width: 1,
+    },
 ];
 
 /// Bits of the `valid` probe: which estimates the robot considers valid at that sample.
@@ -80,6 +88,10 @@ pub struct ProbeRow {
     pub n: f64,
     pub valid: f64,
     pub zc_excitation: f64,
+    /// The z_C observer's certified error bound (m; `ZcObserver::error_bound`).
+    pub zc_bound: f64,
+    /// The robot's estimate of its velocity noise per component (m/s; `blocks::noise_level`).
+    pub noise_std: f64,
 }
 
 impl Default for ProbeRow {
@@ -97,6 +109,8 @@ impl Default for ProbeRow {
             n: f64::NAN,
             valid: 0.0,
             zc_excitation: 0.0,
+            zc_bound: f64::NAN,
+            noise_std: f64::NAN,
         }
     }
 }
@@ -119,6 +133,8 @@ impl ProbeRow {
             self.n,
             self.valid,
             self.zc_excitation,
+            self.zc_bound,
+            self.noise_std,
         ];
         out[..v.len()].copy_from_slice(&v);
     }

@@ -30,6 +30,11 @@ pub struct FranchiPhases {
     pub observe_s: f64,
     /// Keep that excitation and learn m⁻¹ (the observer keeps running).
     pub mass_s: f64,
+    /// How many times a phase may be extended when the team has not settled by its end (each
+    /// time by its last whole excitation periods, or half the spin): a robot whose estimate of the
+    /// phase is not ready shortly before the end asks, the ask floods, and every robot extends
+    /// at the same step (`agent/extend.rs`). 0: the durations above, fixed.
+    pub max_extensions: u32,
 }
 
 impl Default for FranchiPhases {
@@ -39,11 +44,25 @@ impl Default for FranchiPhases {
             inertia_s: 10.0,
             observe_s: 15.0,
             mass_s: 10.0,
+            max_extensions: 6,
         }
     }
 }
 
 impl FranchiPhases {
+    /// The planned duration of an identification phase (0 for the others).
+    #[must_use]
+    pub fn duration_s(&self, phase: super::phase::Phase) -> f64 {
+        use super::phase::Phase;
+        match phase {
+            Phase::Spin => self.spin_s,
+            Phase::Inertia => self.inertia_s,
+            Phase::Observe => self.observe_s,
+            Phase::Mass => self.mass_s,
+            Phase::Track | Phase::Settle => 0.0,
+        }
+    }
+
     /// Time at which tracking starts.
     #[must_use]
     pub fn identification_s(&self) -> f64 {
@@ -112,8 +131,9 @@ pub struct FranchiEstimator {
     /// sample by sample while its signal grows with the window: a long window (small k_f, the
     /// filter then nearly integrates) uses the noise best.
     pub pair_k_f: f64,
-    /// A relative contact velocity ‖ż_ij‖ below this carries no usable direction (noise):
-    /// the axis of z_ij is then predicted, not measured.
+    /// A relative contact velocity ‖ż_ij‖ below this carries no usable direction: the axis of
+    /// z_ij is then predicted, not measured. A floor: the gate is also 4 √2 σ̂, from the robot's
+    /// own estimate σ̂ of its velocity noise (`pair::ACQUIRE_SNR`), whichever is higher.
     pub min_rel_speed_m_s: f64,
     /// Time constant (s) of the α-β tracker of the axis of z_ij: 0 trusts each sample; larger
     /// averages the noise over about that long. In time, not in samples, so that a run at a
@@ -221,7 +241,7 @@ impl Default for FranchiEstimator {
         Self {
             lls_k_f: 2.0,
             pair_k_f: 1.0,
-            min_rel_speed_m_s: 0.02,
+            min_rel_speed_m_s: 1e-3,
             axis_time_s: 0.0,
             omega_time_s: 0.0,
             warmup_s: 2.0,

@@ -18,6 +18,7 @@ impl FranchiAgent {
         self.min_id = self.id;
         self.reach = [self.id; 2];
         self.reach_last = None;
+        self.ext = Extension::default();
         if let Some(d) = self.dynamic.as_mut() {
             d.restart();
         }
@@ -63,6 +64,7 @@ impl FranchiAgent {
         self.observer_steps = 0;
         self.zc_frozen_body = None;
         self.zi_frozen_body = None;
+        self.zi_smooth_body = None;
         self.zc_at_s = None;
         self.m_lls = ScalarLls::new();
         self.m_inv = None;
@@ -199,36 +201,24 @@ impl FranchiAgent {
         self.body_turn = Rotation2::identity();
         self.centroid_epoch = self.k + 1;
         self.vouch.z_i.restart();
+        self.zi_smooth_body = None;
     }
 
-    /// When tracking starts on the current schedule (s).
+    /// When tracking starts on the current schedule (s): the phases as planned from now, with
+    /// the extensions applied so far.
     pub(super) fn track_start_s(&self) -> f64 {
-        let dt = self.sh.dt_s;
+        let (p, dt) = (&self.sh.spec.phases, self.sh.dt_s);
         let mut k = self.k;
-        // The schedule is piecewise: step ahead by whole phases (at most five of them).
-        for _ in 0..8 {
-            let (p, t_in) = self.phase(k);
-            if p == Phase::Track {
-                return (k as f64 * dt - t_in).max(0.0);
+        for _ in 0..16 {
+            let (phase, t_in) = self.phase(k);
+            match phase {
+                Phase::Track => return (k as f64 * dt - t_in).max(0.0),
+                Phase::Settle => k = self.settled_k.max(k + 1),
+                _ => match self.schedule.phase_end(p, dt, k) {
+                    Some(end) => k = end,
+                    None => break,
+                },
             }
-            let phases = &self.sh.spec.phases;
-            let left_s = match p {
-                Phase::Settle => self.settled_k.saturating_sub(k) as f64 * dt,
-                p => {
-                    let next = [
-                        Phase::Spin,
-                        Phase::Inertia,
-                        Phase::Observe,
-                        Phase::Mass,
-                        Phase::Track,
-                    ]
-                    .into_iter()
-                    .find(|q| *q > p)
-                    .unwrap_or(Phase::Track);
-                    Phase::start_s(phases, next) - Phase::start_s(phases, p) - t_in
-                }
-            };
-            k += (left_s / dt).ceil().max(1.0) as u64;
         }
         k as f64 * dt
     }

@@ -39,7 +39,7 @@ impl FranchiAgent {
                 &self.sh.gains,
                 &self.sh.pair_lls,
                 omega_before,
-                self.noise.std(),
+                self.noise_for_gates(),
             );
             if !p.was_excited() {
                 continue;

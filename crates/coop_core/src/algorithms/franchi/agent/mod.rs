@@ -44,9 +44,11 @@ use std::sync::Arc;
 mod faults;
 mod geometry;
 use geometry::GEOMETRY_WINDOW_S;
+mod extend;
 mod identify;
 mod report;
 mod vouch;
+use extend::Extension;
 use vouch::{Vouching, vouched};
 
 /// Where J⁻¹ and m⁻¹ sit in the team averages (each followed by its robots' count).
@@ -94,10 +96,19 @@ pub struct FranchiShared {
     settle_steps: u64,
     /// The per-sample weight of the noise estimate ([`NOISE_TIME_S`]).
     noise_gain: f64,
+    /// The per-sample weight of ẑ_i's body-frame average ([`Z_I_SMOOTH_S`]).
+    zi_smooth_gain: f64,
 }
+
+/// The time constant of ẑ_i's body-frame average between the spin and tracking (s).
+pub const Z_I_SMOOTH_S: f64 = 2.0;
 
 /// The time constant over which a robot averages its velocity noise estimate (s).
 pub const NOISE_TIME_S: f64 = 5.0;
+/// Second differences the noise estimate needs before a gate may rest on it: until then no
+/// sample is taken to carry a direction (the estimate of the first few is the noise of a few
+/// squares, often far too low, and an axis acquired from noise keeps its wrong sign for good).
+pub const NOISE_WARMUP: f64 = 50.0;
 
 impl FranchiShared {
     /// The team's constants for a channel of `latency_rounds`, `rounds_per_step` and
@@ -128,6 +139,7 @@ impl FranchiShared {
             silence: u64::from(e.silence_for(latency_rounds, rounds_per_step, drop_prob)),
             settle_steps: (e.settle_s / dt_s).round().max(1.0) as u64,
             noise_gain: FranchiEstimator::per_sample_gain(NOISE_TIME_S, dt_s),
+            zi_smooth_gain: FranchiEstimator::per_sample_gain(Z_I_SMOOTH_S, dt_s),
             gains: PairGains {
                 alpha,
                 beta: alpha * alpha / (2.0 - alpha),
@@ -255,6 +267,8 @@ pub struct FranchiAgent {
     /// z_C and z_i frozen in the body frame when tracking starts ([`FranchiAgent::z_i`]).
     zc_frozen_body: Option<Vector2<f64>>,
     zi_frozen_body: Option<Vector2<f64>>,
+    /// ẑ_i averaged in the body frame between the spin and tracking ([`FranchiAgent::z_i`]).
+    zi_smooth_body: Option<Vector2<f64>>,
     zc_at_s: Option<Vector2<f64>>,
     m_lls: ScalarLls<2>,
     m_inv: Option<f64>,
@@ -273,6 +287,8 @@ pub struct FranchiAgent {
     reach_last: Option<[u32; 2]>,
     /// The step from which the spin-up gain is held (see `FranchiExcitation::spin_gain_n_s_m`).
     spin_frozen_k: Option<u64>,
+    /// The extensions asked and applied of the phase it is in (`extend.rs`).
+    ext: Extension,
     /// Its estimate of its own velocity noise, and of its least-squares ω's (variance).
     noise: NoiseLevel,
     omega_var: f64,
@@ -328,6 +344,7 @@ impl FranchiAgent {
             observer_steps: 0,
             zc_frozen_body: None,
             zi_frozen_body: None,
+            zi_smooth_body: None,
             zc_at_s: None,
             m_lls: ScalarLls::new(),
             m_inv: None,
@@ -338,6 +355,7 @@ impl FranchiAgent {
             noise: NoiseLevel::default(),
             omega_var: 0.0,
             spin_frozen_k: None,
+            ext: Extension::default(),
             reach: [ctx.id; 2],
             reach_last: None,
             sh: Arc::clone(sh),
@@ -367,11 +385,33 @@ impl FranchiAgent {
     /// drifts (at σ = 0.01 m/s, 1.5 → 5 cm over 20 s of tracking); frozen, ẑ_i turns with the
     /// integral of the robot's unfiltered ω (a random walk of its noise), and no pair's axis
     /// noise reaches it while ω falls to zero.
+    ///
+    /// Between the spin and tracking it is the iteration's value averaged in the body frame over
+    /// [`Z_I_SMOOTH_S`] (z_i is fixed in the body): the iteration passes on the noise of every
+    /// ẑ_ij it is fed, and the average keeps a third of it, at the cost of the body frame's
+    /// own drift over that time (the integral of the unfiltered ω's noise: ≈ 2 mm at σ = 0.01
+    /// m/s).
     fn z_i(&self) -> Vector2<f64> {
-        if let Some(z) = self.zi_frozen_body {
+        if let Some(z) = self.zi_frozen_body.or(self.zi_smooth_body) {
             return self.body_turn * z;
         }
+        self.z_i_raw()
+    }
+
+    /// The centroid iteration's ẑ_i less its drift, unaveraged.
+    fn z_i_raw(&self) -> Vector2<f64> {
         self.centroid.estimate() - self.drift_in_world
+    }
+
+    /// Averages ẑ_i in the body frame once n̂ and Σ‖ẑ_i‖² are frozen (see [`FranchiAgent::z_i`]).
+    fn smooth_z_i(&mut self) {
+        if self.s_hat.is_none() || self.zi_frozen_body.is_some() {
+            self.zi_smooth_body = None;
+            return;
+        }
+        let raw = self.body_turn.inverse() * self.z_i_raw();
+        let a = self.sh.zi_smooth_gain;
+        self.zi_smooth_body = Some(self.zi_smooth_body.map_or(raw, |z| z + a * (raw - z)));
     }
 
     /// A vector of step s, in the body frame of the last centroid restart (the body's turn from s
@@ -435,6 +475,15 @@ impl FranchiAgent {
                 .is_some_and(|w| w.abs() >= 0.5 * self.spin_target_rad_s())
         {
             self.spin_frozen_k = Some(self.k);
+        }
+    }
+
+    /// σ̂ for the gates: ∞ until the estimate holds [`NOISE_WARMUP`] samples.
+    fn noise_for_gates(&self) -> f64 {
+        if self.noise.samples() >= NOISE_WARMUP {
+            self.noise.std()
+        } else {
+            f64::INFINITY
         }
     }
 
@@ -657,6 +706,7 @@ impl Agent for FranchiAgent {
             }
             if same_team {
                 self.min_id = self.min_id.min(m.min_id);
+                extend::hear(&mut self.ext, m.ext);
                 if m.unfit && !self.unfit {
                     self.unfit = true;
                     self.unfit_at.get_or_insert(k);
@@ -715,6 +765,7 @@ impl Agent for FranchiAgent {
             dropped: self.dropped_ids(edges),
             reach: self.reach.map(Fixed::of),
             reach_window,
+            ext: [self.ext.phase, self.ext.asked],
             spin_frozen: Fixed::of(
                 self.spin_frozen_k
                     .map_or(u32::MAX, |k| u32::try_from(k).unwrap_or(u32::MAX - 1)),
@@ -749,6 +800,8 @@ impl Agent for FranchiAgent {
             self.dynamics(s);
         }
         self.watch_spin();
+        self.plan_extension();
+        self.smooth_z_i();
         if (self.k + 1) % REACH_WINDOW_STEPS == 0 {
             // The last step of a reach window: keep its result, start the next from scratch.
             self.reach_last = Some(self.reach);

@@ -67,6 +67,13 @@ impl FranchiAgent {
             n: self.n_hat.unwrap_or(f64::NAN),
             valid: f64::from(bits),
             zc_excitation: self.observer.excitation(),
+            zc_bound: if self.observer_steps > 0 {
+                self.observer
+                    .error_bound(self.sh.spec.estimator.com_prior_m)
+            } else {
+                f64::NAN
+            },
+            noise_std: self.noise.std(),
         }
     }
 
@@ -127,12 +134,39 @@ impl FranchiAgent {
                 return;
             }
         }
+        // Phases extended past the run's end (the scenario's own check knows only the plan).
+        let planned_s = self.sh.spec.phases.identification_s();
+        if self.fault.epoch == 0
+            && self.phase(self.k).0 != Phase::Track
+            && self.sh.spec.phases.max_extensions > 0
+        {
+            let track_s = self.track_start_s();
+            let now_s = self.k as f64 * dt;
+            if now_s >= planned_s && now_s < track_s {
+                out.push(Report::new(
+                    "identification_unfinished",
+                    format!(
+                        "the team extended its identification past the run's end (the {} phase, \
+                         tracking would start at t = {track_s:.2} s, planned at {planned_s:.2} s): \
+                         what that phase learns is not valid; lengthen duration_s",
+                        phase_name(self.phase(self.k).0)
+                    ),
+                ));
+            }
+        }
         // A phase's estimate is judged only once that phase is over: a run that ends early is
         // warned about by the scenario check instead.
         let reached = match self.phase(self.k).0 {
             Phase::Settle => Phase::Spin,
             p => p,
         };
+        // A phase extended past its plan is judged as if it had ended (its estimate was due).
+        let planned = if self.fault.epoch == 0 {
+            Phase::at(&self.sh.spec.phases, self.k as f64 * dt).0
+        } else {
+            Phase::Spin
+        };
+        let reached = reached.max(planned);
         if reached >= Phase::Inertia && pairs(edges).all(|p| !p.was_excited()) {
             out.push(Report::new(
 "load_never_turned", format!(
