@@ -131,6 +131,9 @@ fn franchi_spec(w: Workload, n: usize) -> FranchiSpec {
     // Fixed phases: the warm-up is counted in steps, and a benchmark times a phase, not the
     // team's judgement of when to leave it.
     f.phases.max_extensions = 0;
+    // The slides' fixed amplitudes: the warm-up's phases are short, and a scaled excitation
+    // (one period to measure, one to take the level) would not certify z_C and m within them.
+    f.excitation.max_speed_m_s = 0.0;
     match w {
         Workload::FranchiSpin => f.phases.spin_s = forever,
         Workload::FranchiObserve => {

@@ -102,7 +102,10 @@ pub fn franchi(n: usize, sigma: f64, seed: u64) -> ScenarioSpec {
         })
         .collect();
     s.graph = GraphSpec::Ring;
-    s.algorithm = AlgorithmSpec::Franchi(FranchiSpec::default());
+    // The slides' excitation: fixed amplitudes, so identification ends when they planned.
+    let mut f = FranchiSpec::default();
+    f.excitation.max_speed_m_s = 0.0;
+    s.algorithm = AlgorithmSpec::Franchi(f);
     s.rounds_per_step = 1;
     s.noise.velocity_std_m_s = sigma;
     s.initial.twist = [0.0, 0.0, 0.05];

@@ -51,6 +51,8 @@ def scenario(n: int = 6, sigma: float = 0.0, mode: str = "estimated", seed: int 
     g = np.mean(np.asarray(pts), axis=0)
     d = math.radians(30.0)
     sections: dict[str, dict] = {k: dict(v) for k, v in FRANCHI_NOISY.items()} if sigma > 0 else {}
+    # The slides' excitation: fixed amplitudes (the library's default scales them to the load).
+    sections.setdefault("excitation", {})["max_speed_m_s"] = 0.0
     for k, v in overrides.items():
         sections.setdefault(k, {}).update(v)
     algo = Franchi(mode=mode, phases=sections.get("phases"), excitation=sections.get("excitation"),
@@ -74,7 +76,7 @@ def scenario(n: int = 6, sigma: float = 0.0, mode: str = "estimated", seed: int 
 def identification_s(sc: Scenario | dict) -> float:
     """When tracking starts: the sum of the (default-filled) phase durations."""
     d = sc.validate() if isinstance(sc, Scenario) else sc
-    return float(sum(d["algorithm"]["phases"].values()))
+    return float(sum(v for k, v in d["algorithm"]["phases"].items() if k.endswith("_s")))
 
 
 def reproduce(sizes: tuple[int, ...] = (6, 20), sigmas: tuple[float, ...] = (0.0, 0.01), seed: int = 1,

@@ -2,7 +2,7 @@
 load (disc, box or convex polygon; 0.2–10 kg; J 0.05–5 kg·m²; the centre of mass anywhere in
 the shape shrunk to 80 % about its centre), any team (3–50 robots at random places on the load's
 outline), any of the usual graphs (ring, circulant, k-nearest), velocity noise 0–0.02 m/s, drops
-0–10 %, and in a third of the runs a fault: a crash of one robot or a 1–5 s split of the graph
+0–10 %, and in half of the runs a fault: a crash of one robot or a 1–5 s split of the graph
 into two halves. Every draw comes from ``case`` alone (numpy's PCG64 seeded with it), so a case
 names one scenario; ``seed`` is the run's own (noise, drops).
 
@@ -32,6 +32,7 @@ SPLIT_S = (1.0, 5.0)
 #: gets on top of it.
 TRACK_S = 30.0
 FAULT_EXTRA_S = 60.0
+EXTENSION_ROOM_S = 60.0
 DT_S = 0.01
 
 
@@ -172,7 +173,10 @@ def scenario(case: int = 0, seed: int = 1, **algorithm: Any) -> Scenario:
         name=f"franchi-random-{case}", payload=payload, robots=[{"attach_m": p} for p in d["_attach"]],
         graph=d["_graph"], algorithm=algo, noise=Noise(velocity_std_m_s=d["sigma_m_s"]),
         initial={"twist": [0.0, 0.0, 0.05]}, duration_s=1.0, dt_s=DT_S, seed=seed)
-    ident = float(sum(sc.validate()["algorithm"]["phases"].values()))
+    phases = sc.validate()["algorithm"]["phases"]
+    ident = float(sum(v for k, v in phases.items() if k.endswith("_s")))
+    # Room for the phases' extensions (`phases.max_extensions`) before the tracking measured.
+    ident += EXTENSION_ROOM_S if phases.get("max_extensions", 0) > 0 else 0.0
     crashes, failures = [], []
     if d["fault"] == "crash":
         crashes = [Crash(d["fault_robot"], d["fault_t_s"])]
@@ -189,3 +193,41 @@ def scenario(case: int = 0, seed: int = 1, **algorithm: Any) -> Scenario:
 def params(case: int) -> dict[str, Any]:
     """The drawn parameters a study row records (plain values, no private keys)."""
     return {k: v for k, v in draw(case).items() if not k.startswith("_")}
+
+
+#: Warning codes by which the robots say why an estimate was never vouched for (the first one
+#: found is the row's ``fr_why``).
+WHY_CODES = ("identification_abandoned", "kinematics_untrusted", "load_never_turned", "kinematics_not_converged",
+             "identification_unfinished", "never_valid_j", "never_valid_m", "z_c_unconverged", "z_c_noisy",
+             "z_c_unobservable", "geometry_unsettled", "z_i_unsettled", "j_unsettled", "m_unsettled")
+
+
+def case_of(res: Any) -> int:
+    """The case a result was built from (its scenario's name, ``franchi-random-<case>``)."""
+    return int(str(res.scenario["name"]).rsplit("-", 1)[1])
+
+
+def row(res: Any) -> dict[str, Any]:
+    """A run's score: the drawn parameters (``fr_`` + their names); ``fr_identified``: every live
+    robot vouches for n and S, J, z_C and m at the end (valid bits 2, 4, 8, 16); the verdict's
+    valid-but-wrong samples per estimate (``fr_wrong_<name>``, after each robot's first valid one,
+    against the default tolerances) and in all; the peak speed of the load's centre of mass;
+    the robots' own warning codes, and for a run that did not identify, ``fr_why``: the first of
+    :data:`WHY_CODES` a robot gave (empty: silent)."""
+    d = params(case_of(res))
+    codes = sorted({w.code for w in res.warnings})
+    alive = np.asarray(res.robots.alive[-1], bool)
+    valid = np.nan_to_num(res.estimates["valid"][-1, :, 0]).astype(int)
+    identified = bool(alive.any() and ((valid[alive] & 30) == 30).all())
+    v = res.verdict()
+    wrong = {c["name"]: int(sum(r["wrong_samples"] for r in c["robots"])) for c in v["checks"]}
+    out = {f"fr_{k}": val for k, val in d.items() if k not in ("case", "com_offset_m")}
+    out.update({f"fr_wrong_{k}": n for k, n in wrong.items()})
+    out.update({
+        "fr_identified": identified,
+        "fr_wrong": int(sum(wrong.values())),
+        "fr_peak_speed_m_s": float(np.linalg.norm(res.payload.twist[:, :2], axis=1).max()),
+        "fr_codes": ",".join(c for c in codes if c not in ("goal_missed", "valid_but_wrong")),
+        "fr_why": "" if identified else next((c for c in WHY_CODES if c in codes), ""),
+    })
+    return out

@@ -121,6 +121,7 @@ fn validate(f: &FranchiSpec, team: &Team<'_>) -> Checked {
         x.spin_hold_n_m_s,
     )?;
     positive(&format!("{a}.excitation.force_period_s"), x.force_period_s)?;
+    non_negative(&format!("{a}.excitation.max_speed_m_s"), x.max_speed_m_s)?;
     let e = &f.estimator;
     // The filters' gains are k_f·dt per sample (dt > 0 is checked before the section).
     for (name, k_f) in [("lls_k_f", e.lls_k_f), ("pair_k_f", e.pair_k_f)] {

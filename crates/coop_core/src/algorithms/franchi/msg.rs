@@ -49,6 +49,9 @@ pub struct FranchiMsg {
     /// The phase the sender is in and how many extensions of it it knows are asked for
     /// (`FranchiPhases::max_extensions`).
     pub ext: [u8; 2],
+    /// The sender's excitation-amplitude proposal round (its tag) and the smallest proposals
+    /// it heard in it, torque and force, as levels (`agent/amplitude.rs`).
+    pub amp: [u8; 3],
 }
 
 /// A u32 sent as its four little-endian bytes (postcard writes a u32 as a varint, whose length
@@ -100,12 +103,13 @@ mod tests {
             reach: [Fixed::of(3); 2],
             reach_window: 0,
             ext: [1, 0],
+            amp: [0; 3],
         };
         // Varints: degree, the key's three fields and min_id take one byte each here; a bool one;
         // the fixed-width fields four bytes each, whatever their value.
         assert_eq!(
             crate::net::encoded_len(&m),
-            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8 + 3 + 1 + 1 + 4 + 4 * DROPPED + 4 * 2 + 1 + 2
+            1 + 8 * 8 + 1 + 16 + 8 * DYN + 8 + 3 + 1 + 1 + 4 + 4 * DROPPED + 4 * 2 + 1 + 2 + 3
         );
         for now in [0u64, 5, 255, 256, 1000, 70_000] {
             for back in 0..5u64.min(now + 1) {

@@ -103,6 +103,11 @@ pub struct FranchiExcitation {
     /// the world frame: F (cos 2πt/T, sin 2πt/T); each robot applies F/n̂.
     pub force_n: f64,
     pub force_period_s: f64,
+    /// The load's peak speed the excitation aims to stay under (m/s): the torque and the force
+    /// above are scaled each period by a power of two the team agrees on, from the response it
+    /// measures (`agent/amplitude.rs`): the centroid circles at up to half this, ω swings by up
+    /// to half the spin. 0: the amplitudes above, fixed (the slides').
+    pub max_speed_m_s: f64,
 }
 
 impl Default for FranchiExcitation {
@@ -117,6 +122,7 @@ impl Default for FranchiExcitation {
             inertia_period_s: 4.0,
             force_n: 1.0,
             force_period_s: 5.0,
+            max_speed_m_s: 0.5,
         }
     }
 }

@@ -19,6 +19,7 @@ impl FranchiAgent {
         self.reach = [self.id; 2];
         self.reach_last = None;
         self.ext = Extension::default();
+        self.amplitude.restart();
         if let Some(d) = self.dynamic.as_mut() {
             d.restart();
         }

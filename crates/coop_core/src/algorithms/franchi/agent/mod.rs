@@ -15,7 +15,8 @@
 //! Beside this file: `identify.rs` (the kinematics and the dynamic part at step s),
 //! `faults.rs` (silent neighbours, adopting a membership change), `geometry.rs` (freezing n̂ and
 //! Σ‖ẑ_i‖² only when plausible; the team's averages of J⁻¹ and m⁻¹), `report.rs` (probe rows
-//! and warnings).
+//! and warnings), `extend.rs` (phases that last until the team is ready), `amplitude.rs` (the
+//! excitation scaled to the load), `vouch.rs` (what a robot vouches for).
 
 use super::control::{
     Knowledge, hold_torque_n_m, references, spin_force_relative, spin_gain_factor, tracking_force,
@@ -41,6 +42,7 @@ use crate::warning::Report;
 use nalgebra::{Matrix1, Matrix2x1, Rotation2, SVector, Vector1, Vector2};
 use std::sync::Arc;
 
+mod amplitude;
 mod faults;
 mod geometry;
 use geometry::GEOMETRY_WINDOW_S;
@@ -48,6 +50,7 @@ mod extend;
 mod identify;
 mod report;
 mod vouch;
+use amplitude::{Amplitude, Excited};
 use extend::Extension;
 use vouch::{Vouching, vouched};
 
@@ -68,6 +71,16 @@ fn reach_window_of(k: u64) -> u8 {
 
 /// The spin-up gain doubles at most this many times (2¹⁴ × its start).
 pub const MAX_SPIN_DOUBLINGS: f64 = 14.0;
+/// The spin-up gain is also held once ω grows faster than this (1/s): a time constant of 2 s,
+/// long beside ω̂'s lag (its filter and the channel's delay, ≲ 0.3 s), so the spin's regulation
+/// at the target overshoots by at most e^(0.5 · 0.3) ≈ 16 %. (Held only at half the target, a
+/// gain that had doubled while a light J's ω was still small grew ω 7-fold within ω̂'s lag.)
+const SPIN_GROWTH_MAX_PER_S: f64 = 0.5;
+/// The window over which the spin's growth rate is measured (s).
+const SPIN_GROWTH_WINDOW_S: f64 = 1.0;
+/// The spin hold's loop gain c/Ĵ times ω̂'s lag stays under this: c/J · lag ≳ 1 oscillates
+/// (at J = 0.08 kg·m², c = 2 N·m·s, a 0.2 s filter: ω swung ±7 rad/s).
+const HOLD_LOOP_MAX: f64 = 0.25;
 /// The adaptive observer gain's floor (1/s): with no force yet, the observer still damps ω.
 pub const MIN_OBSERVER_GAIN: f64 = 0.5;
 /// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
@@ -287,8 +300,12 @@ pub struct FranchiAgent {
     reach_last: Option<[u32; 2]>,
     /// The step from which the spin-up gain is held (see `FranchiExcitation::spin_gain_n_s_m`).
     spin_frozen_k: Option<u64>,
+    /// sign·ω̂ at the start of the current growth window, if clear of its noise.
+    spin_growth_ref: Option<f64>,
     /// The extensions asked and applied of the phase it is in (`extend.rs`).
     ext: Extension,
+    /// The excitation's amplitude levels and their proposal round (`amplitude.rs`).
+    amplitude: Amplitude,
     /// Its estimate of its own velocity noise, and of its least-squares ω's (variance).
     noise: NoiseLevel,
     omega_var: f64,
@@ -355,7 +372,9 @@ impl FranchiAgent {
             noise: NoiseLevel::default(),
             omega_var: 0.0,
             spin_frozen_k: None,
+            spin_growth_ref: None,
             ext: Extension::default(),
+            amplitude: Amplitude::default(),
             reach: [ctx.id; 2],
             reach_last: None,
             sh: Arc::clone(sh),
@@ -466,16 +485,44 @@ impl FranchiAgent {
         x.spin_gain_n_s_m * doublings.exp2()
     }
 
-    /// Holds the spin-up gain once the spin has reached half its target.
+    /// Holds the spin-up gain once the spin has reached half its target or grows faster than
+    /// [`SPIN_GROWTH_MAX_PER_S`].
     fn watch_spin(&mut self) {
+        let spinning_up = self.phase(self.k).0 == Phase::Spin;
+        let window = (SPIN_GROWTH_WINDOW_S / self.sh.dt_s).round().max(1.0) as u64;
+        if spinning_up && self.spin_frozen_k.is_none() && self.k % window == 0 {
+            // ω along the spin's sign, and whether it stands clear of its noise.
+            let sign = self.sh.spec.excitation.spin_sign;
+            // Clear of its noise, and past a tenth of the target (where a gain that doubled too
+            // far shows its growth; below, the ratio of two small ω̂ is mostly their noise).
+            let floor = (4.0 * self.omega_var.sqrt()).max(0.1 * self.spin_target_rad_s());
+            let now = self.omega.map(|w| w * sign).filter(|w| *w > floor);
+            if let (Some(a), Some(b)) = (self.spin_growth_ref, now) {
+                if (b / a).ln() / SPIN_GROWTH_WINDOW_S > SPIN_GROWTH_MAX_PER_S {
+                    self.spin_frozen_k = Some(self.k);
+                }
+            }
+            self.spin_growth_ref = now;
+        }
         if self.spin_frozen_k.is_none()
-            && self.phase(self.k).0 == Phase::Spin
+            && spinning_up
             && self
                 .omega
                 .is_some_and(|w| w.abs() >= 0.5 * self.spin_target_rad_s())
         {
             self.spin_frozen_k = Some(self.k);
         }
+    }
+
+    /// The spin hold's gain: the scenario's, lowered so that its loop c/Ĵ · lag stays under
+    /// [`HOLD_LOOP_MAX`] (lag: ω̂'s filter time and the delay, one step more).
+    fn hold_gain(&self) -> f64 {
+        let c = self.sh.spec.excitation.spin_hold_n_m_s;
+        let Some(j_inv) = self.team_average(self.j_inv, TEAM_J_INV) else {
+            return c;
+        };
+        let lag = self.sh.spec.estimator.omega_time_s + (self.sh.delay + 1) as f64 * self.sh.dt_s;
+        c.min(HOLD_LOOP_MAX / (j_inv * lag))
     }
 
     /// σ̂ for the gates: ∞ until the estimate holds [`NOISE_WARMUP`] samples.
@@ -541,18 +588,19 @@ impl FranchiAgent {
                             .map(|z| metropolis_weight(self.degree, e.nbr_degree) * z)
                     })
                     .sum::<Vector2<f64>>();
-                let target = self.spin_target_rad_s();
-                let g = spin_gain_factor(self.omega, target);
+                let g = spin_gain_factor(self.omega, self.spin_target_rad_s());
                 Some(spin_force_relative(self.spin_gain(), g, &sum))
             }
             Phase::Inertia | Phase::Observe | Phase::Mass => {
                 let s = self.s_hat?;
-                let hold = hold_torque_n_m(x.spin_hold_n_m_s, self.omega_ref?, self.omega?);
+                let hold = hold_torque_n_m(self.hold_gain(), self.omega_ref?, self.omega?);
                 // No hold while J is fitted: it would feed ω̂'s noise into the regressor.
                 let (tau, common) = if phase == Phase::Inertia {
-                    (inertia_torque_n_m(&x, t_in), Vector2::zeros())
+                    let scale = self.excitation_scale(Excited::Torque);
+                    (scale * inertia_torque_n_m(&x, t_in), Vector2::zeros())
                 } else {
-                    (hold, common_force_n(&x, t_in) / self.n_hat?)
+                    let scale = self.excitation_scale(Excited::Force);
+                    (hold, scale * common_force_n(&x, t_in) / self.n_hat?)
                 };
                 self.torque_cmd.put(self.k, tau);
                 self.zero_sum_force = tau / s * perp(&self.z_i_used);
@@ -707,6 +755,7 @@ impl Agent for FranchiAgent {
             if same_team {
                 self.min_id = self.min_id.min(m.min_id);
                 extend::hear(&mut self.ext, m.ext);
+                self.amplitude.hear(m.amp);
                 if m.unfit && !self.unfit {
                     self.unfit = true;
                     self.unfit_at.get_or_insert(k);
@@ -766,6 +815,7 @@ impl Agent for FranchiAgent {
             reach: self.reach.map(Fixed::of),
             reach_window,
             ext: [self.ext.phase, self.ext.asked],
+            amp: self.amplitude.wire(),
             spin_frozen: Fixed::of(
                 self.spin_frozen_k
                     .map_or(u32::MAX, |k| u32::try_from(k).unwrap_or(u32::MAX - 1)),
@@ -802,6 +852,7 @@ impl Agent for FranchiAgent {
         self.watch_spin();
         self.plan_extension();
         self.smooth_z_i();
+        self.pace_excitation();
         if (self.k + 1) % REACH_WINDOW_STEPS == 0 {
             // The last step of a reach window: keep its result, start the next from scratch.
             self.reach_last = Some(self.reach);
