@@ -36,13 +36,9 @@ impl FranchiAgent {
                 let connected = self.reach_last.is_some_and(|[a, k]| a == k);
                 whole && connected && v.zsq.settled(acc.accuracy_rel).is_ok()
             }
-            Phase::Inertia => v.j_inv.settled(0.5 * acc.accuracy_rel).is_ok(),
-            Phase::Observe => self.observer.error_bound(acc.com_prior_m) <= acc.accuracy_z_m,
-            Phase::Mass => {
-                v.m_inv.settled(0.5 * acc.accuracy_rel).is_ok()
-                    && self.observer.error_bound(acc.com_prior_m) + 3.0 * self.observer.noise_std()
-                        <= acc.accuracy_z_m
-            }
+            Phase::Inertia => self.inertia_test().is_ok(),
+            Phase::Observe => self.z_c_certificate_test().is_ok(),
+            Phase::Mass => self.mass_test().is_ok() && self.z_c_noise_test().is_ok(),
             Phase::Track | Phase::Settle => true,
         }
     }

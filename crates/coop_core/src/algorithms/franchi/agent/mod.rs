@@ -16,7 +16,9 @@
 //! `faults.rs` (silent neighbours, adopting a membership change), `geometry.rs` (freezing n̂ and
 //! Σ‖ẑ_i‖² only when plausible; the team's averages of J⁻¹ and m⁻¹), `report.rs` (probe rows
 //! and warnings), `extend.rs` (phases that last until the team is ready), `amplitude.rs` (the
-//! excitation scaled to the load), `vouch.rs` (what a robot vouches for).
+//! excitation scaled to the load), `vouch.rs` (what a robot vouches for), `spin.rs` (the spin-up's
+//! and the spin hold's gains), `estimates.rs` (every estimate predicted to the current step),
+//! `force.rs` (what a robot applies in each phase).
 
 use super::control::{
     Knowledge, hold_torque_n_m, references, spin_force_relative, spin_gain_factor, tracking_force,
@@ -46,9 +48,13 @@ mod amplitude;
 mod faults;
 mod geometry;
 use geometry::GEOMETRY_WINDOW_S;
+mod estimates;
 mod extend;
+mod force;
 mod identify;
 mod report;
+mod spin;
+pub use spin::SPIN_RADIUS_GUESS_M;
 mod vouch;
 use amplitude::{Amplitude, Excited};
 use extend::Extension;
@@ -57,9 +63,6 @@ use vouch::{Vouching, vouched};
 /// Where J⁻¹ and m⁻¹ sit in the team averages (each followed by its robots' count).
 const TEAM_J_INV: usize = 10;
 const TEAM_M_INV: usize = 12;
-/// The contacts' rms distance to their centroid the spin-up assumes before the team has
-/// estimated it (m).
-pub const SPIN_RADIUS_GUESS_M: f64 = 0.5;
 /// Steps per window of the reach floods (`FranchiMsg::reach`): long enough for a flood to
 /// cross any team the run's latencies allow.
 pub const REACH_WINDOW_STEPS: u64 = 200;
@@ -69,18 +72,6 @@ fn reach_window_of(k: u64) -> u8 {
     (k / REACH_WINDOW_STEPS) as u8
 }
 
-/// The spin-up gain doubles at most this many times (2¹⁴ × its start).
-pub const MAX_SPIN_DOUBLINGS: f64 = 14.0;
-/// The spin-up gain is also held once ω grows faster than this (1/s): a time constant of 2 s,
-/// long beside ω̂'s lag (its filter and the channel's delay, ≲ 0.3 s), so the spin's regulation
-/// at the target overshoots by at most e^(0.5 · 0.3) ≈ 16 %. (Held only at half the target, a
-/// gain that had doubled while a light J's ω was still small grew ω 7-fold within ω̂'s lag.)
-const SPIN_GROWTH_MAX_PER_S: f64 = 0.5;
-/// The window over which the spin's growth rate is measured (s).
-const SPIN_GROWTH_WINDOW_S: f64 = 1.0;
-/// The spin hold's loop gain c/Ĵ times ω̂'s lag stays under this: c/J · lag ≳ 1 oscillates
-/// (at J = 0.08 kg·m², c = 2 N·m·s, a 0.2 s filter: ω swung ±7 rad/s).
-const HOLD_LOOP_MAX: f64 = 0.25;
 /// The adaptive observer gain's floor (1/s): with no force yet, the observer still damps ω.
 pub const MIN_OBSERVER_GAIN: f64 = 0.5;
 /// Below this ∫ω²‖f̄‖² dt the z_C observer has not been excited enough to trust (rad²/s³).
@@ -391,54 +382,6 @@ impl FranchiAgent {
             .map_or_else(SVector::zeros, PushSum::estimate)
     }
 
-    /// ẑ_i: the centroid iteration's x_i less the team's mean of x_i. The iteration keeps
-    /// Σ x_i = 0 only while every exchange is applied at both ends with exactly opposite
-    /// z_ij = −z_ji: a message lost in one direction, or two ends' slightly different ẑ_ij,
-    /// moves Σ x_i, and every x_i carries the common drift. Its mean is a team average like
-    /// the others, by push-sum with running sums (drop-proof), taken in the body frame of the
-    /// last restart (where the drift barely moves) and turned to now.
-    ///
-    /// Once tracking starts it is frozen in the body frame (the robot's own turn since its last
-    /// centroid restart), as ẑ_C is: with ω^d = 0 the axes are no longer measured, every robot
-    /// turns its own by its own ω̂, and the iteration, fed with ẑ_ij and ẑ_ji that no longer agree,
-    /// drifts (at σ = 0.01 m/s, 1.5 → 5 cm over 20 s of tracking); frozen, ẑ_i turns with the
-    /// integral of the robot's unfiltered ω (a random walk of its noise), and no pair's axis
-    /// noise reaches it while ω falls to zero.
-    ///
-    /// Between the spin and tracking it is the iteration's value averaged in the body frame over
-    /// [`Z_I_SMOOTH_S`] (z_i is fixed in the body): the iteration passes on the noise of every
-    /// ẑ_ij it is fed, and the average keeps a third of it, at the cost of the body frame's
-    /// own drift over that time (the integral of the unfiltered ω's noise: ≈ 2 mm at σ = 0.01
-    /// m/s).
-    fn z_i(&self) -> Vector2<f64> {
-        if let Some(z) = self.zi_frozen_body.or(self.zi_smooth_body) {
-            return self.body_turn * z;
-        }
-        self.z_i_raw()
-    }
-
-    /// The centroid iteration's ẑ_i less its drift, unaveraged.
-    fn z_i_raw(&self) -> Vector2<f64> {
-        self.centroid.estimate() - self.drift_in_world
-    }
-
-    /// Averages ẑ_i in the body frame once n̂ and Σ‖ẑ_i‖² are frozen (see [`FranchiAgent::z_i`]).
-    fn smooth_z_i(&mut self) {
-        if self.s_hat.is_none() || self.zi_frozen_body.is_some() {
-            self.zi_smooth_body = None;
-            return;
-        }
-        let raw = self.body_turn.inverse() * self.z_i_raw();
-        let a = self.sh.zi_smooth_gain;
-        self.zi_smooth_body = Some(self.zi_smooth_body.map_or(raw, |z| z + a * (raw - z)));
-    }
-
-    /// A vector of step s, in the body frame of the last centroid restart (the body's turn from s
-    /// to now, then back by the robot's summed turn).
-    fn to_body(&self, s: u64, v: Vector2<f64>) -> Vector2<f64> {
-        self.body_turn.inverse() * (Rotation2::new(self.turn(s, self.k)) * v)
-    }
-
     fn is_anchor(&self) -> bool {
         if self.fault.epoch == 0 {
             self.anchor
@@ -447,174 +390,12 @@ impl FranchiAgent {
         }
     }
 
-    /// How the robot turns its estimates from one step to another: by the step's unfiltered
-    /// least-squares ω where it has one (its noise integrates to a random walk of the heading,
-    /// a tracker's lag to a bias: while ω falls from the spin to zero as tracking starts, a
-    /// 0.2 s tracker left every ẑ_i 1.5 cm behind at σ = 0.01 m/s), and the tracker's rate for
-    /// the steps ahead of the last one processed.
-    fn turner(&self) -> Turner {
-        Turner {
-            omega: self
-                .omega_raw
-                .filter(|_| self.s_done.is_some())
-                .or(self.omega),
-            rate: self.omega_filter.rate(),
-            at: self.s_done,
-            dt_s: self.sh.dt_s,
-        }
-    }
-
-    fn turn(&self, from: u64, to: u64) -> f64 {
-        self.turner().turn(from, to)
-    }
-
-    /// The spin rate the spin-up holds, |ω_t| = c / [`SPIN_RADIUS_GUESS_M`]: the same at every
-    /// robot, so their gain factors agree.
-    fn spin_target_rad_s(&self) -> f64 {
-        self.sh.spec.excitation.spin_speed_m_s / SPIN_RADIUS_GUESS_M
-    }
-
-    /// The spin-up gain now: doubling on the common clock until the held step, then held.
-    fn spin_gain(&self) -> f64 {
-        let x = &self.sh.spec.excitation;
-        if x.spin_gain_doubling_s <= 0.0 {
-            return x.spin_gain_n_s_m;
-        }
-        let k = self.spin_frozen_k.map_or(self.k, |f| f.min(self.k));
-        let doublings = (k as f64 * self.sh.dt_s / x.spin_gain_doubling_s).min(MAX_SPIN_DOUBLINGS);
-        x.spin_gain_n_s_m * doublings.exp2()
-    }
-
-    /// Holds the spin-up gain once the spin has reached half its target or grows faster than
-    /// [`SPIN_GROWTH_MAX_PER_S`].
-    fn watch_spin(&mut self) {
-        let spinning_up = self.phase(self.k).0 == Phase::Spin;
-        let window = (SPIN_GROWTH_WINDOW_S / self.sh.dt_s).round().max(1.0) as u64;
-        if spinning_up && self.spin_frozen_k.is_none() && self.k % window == 0 {
-            // ω along the spin's sign, and whether it stands clear of its noise.
-            let sign = self.sh.spec.excitation.spin_sign;
-            // Clear of its noise, and past a tenth of the target (where a gain that doubled too
-            // far shows its growth; below, the ratio of two small ω̂ is mostly their noise).
-            let floor = (4.0 * self.omega_var.sqrt()).max(0.1 * self.spin_target_rad_s());
-            let now = self.omega.map(|w| w * sign).filter(|w| *w > floor);
-            if let (Some(a), Some(b)) = (self.spin_growth_ref, now) {
-                if (b / a).ln() / SPIN_GROWTH_WINDOW_S > SPIN_GROWTH_MAX_PER_S {
-                    self.spin_frozen_k = Some(self.k);
-                }
-            }
-            self.spin_growth_ref = now;
-        }
-        if self.spin_frozen_k.is_none()
-            && spinning_up
-            && self
-                .omega
-                .is_some_and(|w| w.abs() >= 0.5 * self.spin_target_rad_s())
-        {
-            self.spin_frozen_k = Some(self.k);
-        }
-    }
-
-    /// The spin hold's gain: the scenario's, lowered so that its loop c/Ĵ · lag stays under
-    /// [`HOLD_LOOP_MAX`] (lag: ω̂'s filter time and the delay, one step more).
-    fn hold_gain(&self) -> f64 {
-        let c = self.sh.spec.excitation.spin_hold_n_m_s;
-        let Some(j_inv) = self.team_average(self.j_inv, TEAM_J_INV) else {
-            return c;
-        };
-        let lag = self.sh.spec.estimator.omega_time_s + (self.sh.delay + 1) as f64 * self.sh.dt_s;
-        c.min(HOLD_LOOP_MAX / (j_inv * lag))
-    }
-
     /// σ̂ for the gates: ∞ until the estimate holds [`NOISE_WARMUP`] samples.
     fn noise_for_gates(&self) -> f64 {
         if self.noise.samples() >= NOISE_WARMUP {
             self.noise.std()
         } else {
             f64::INFINITY
-        }
-    }
-
-    /// ω̂ extrapolated from step s_done to the current step.
-    fn omega_now(&self) -> Option<f64> {
-        let ahead = (self.k - self.s_done?) as f64 * self.sh.dt_s;
-        Some(self.omega? + self.omega_filter.rate() * ahead)
-    }
-
-    /// z_C at step s (= `s_done`): the observer while identifying; afterwards its frozen
-    /// body-frame value, turned as ẑ_i is (z_C is fixed in the body).
-    fn z_c(&self) -> Option<Vector2<f64>> {
-        if let (Some(z), Some(s)) = (self.zc_frozen_body, self.s_done) {
-            return Some(Rotation2::new(self.turn(self.k, s)) * (self.body_turn * z));
-        }
-        (self.observer_steps > 0).then(|| Vector2::from(self.observer.z_c()))
-    }
-
-    /// Everything the law needs, predicted to the current step; `None` while any is unknown.
-    fn knowledge(&self) -> Option<Knowledge> {
-        let w = self.omega_now()?;
-        let z_i = self.z_i();
-        let z_c = Rotation2::new(self.turn(self.s_done?, self.k)) * self.zc_at_s?;
-        Some(Knowledge {
-            mass_kg: 1.0 / self.team_average(self.m_inv, TEAM_M_INV)?,
-            inertia_kg_m2: 1.0 / self.team_average(self.j_inv, TEAM_J_INV)?,
-            n: self.n_hat?,
-            sum_z2_m2: self.s_hat?,
-            v_com_in_world: self.v_now - w * perp(&(z_i + z_c)),
-            omega_rad_s: w,
-            z_i_in_world: z_i,
-            z_c_in_world: z_c,
-        })
-    }
-
-    fn force(&mut self, edges: &[FranchiEdge]) -> Option<Vector2<f64>> {
-        let (phase, t_in) = self.phase(self.k);
-        let x = self.sh.spec.excitation;
-        self.zero_sum_force = Vector2::zeros();
-        self.common_force = Vector2::zeros();
-        self.z_i_used = self.z_i();
-        self.torque_cmd.put(self.k, 0.0);
-        match phase {
-            Phase::Spin => {
-                // The relative law (`control::spin_force_relative`) on the pairs' samples of the
-                // step just processed, which both ends of every link use alike.
-                let sum = edges
-                    .iter()
-                    .filter(|e| {
-                        e.silent_at == LIVE && e.pair.at() == self.s_done.unwrap_or(u64::MAX)
-                    })
-                    .filter_map(|e| {
-                        e.pair
-                            .rel_vel()
-                            .map(|z| metropolis_weight(self.degree, e.nbr_degree) * z)
-                    })
-                    .sum::<Vector2<f64>>();
-                let g = spin_gain_factor(self.omega, self.spin_target_rad_s());
-                Some(spin_force_relative(self.spin_gain(), g, &sum))
-            }
-            Phase::Inertia | Phase::Observe | Phase::Mass => {
-                let s = self.s_hat?;
-                let hold = hold_torque_n_m(self.hold_gain(), self.omega_ref?, self.omega?);
-                // No hold while J is fitted: it would feed ω̂'s noise into the regressor.
-                let (tau, common) = if phase == Phase::Inertia {
-                    let scale = self.excitation_scale(Excited::Torque);
-                    (scale * inertia_torque_n_m(&x, t_in), Vector2::zeros())
-                } else {
-                    let scale = self.excitation_scale(Excited::Force);
-                    (hold, scale * common_force_n(&x, t_in) / self.n_hat?)
-                };
-                self.torque_cmd.put(self.k, tau);
-                self.zero_sum_force = tau / s * perp(&self.z_i_used);
-                self.common_force = common;
-                Some(common + self.zero_sum_force)
-            }
-            // The team re-converges after a membership change: nothing is excited.
-            Phase::Settle => Some(Vector2::zeros()),
-            Phase::Track => {
-                let k = self.knowledge()?;
-                let f = tracking_force(&self.sh.spec.control, &k);
-                self.common_force = k.mass_kg / k.n * references(&self.sh.spec.control, &k).0;
-                Some(f)
-            }
         }
     }
 }

@@ -275,66 +275,84 @@ impl super::FranchiAgent {
         v.kinematics = Some(z_i_check(&v.z_i, acc.accuracy_z_m));
     }
 
+    /// J⁻¹ of the inertia phase: fitted, and its window averages settled within half the
+    /// accuracy. The same test decides, at the phase's end, whether it is vouched for and,
+    /// shortly before, whether the phase may end (`extend.rs`); so for the tests below.
+    pub(super) fn inertia_test(&self) -> Result<(), Refusal> {
+        if self.j_inv.is_none() {
+            return Err(Refusal::Missing);
+        }
+        self.vouch
+            .j_inv
+            .settled(0.5 * self.sh.spec.estimator.accuracy_rel)
+    }
+
+    /// z_C of the observe phase: the observer's certified transient bound within the accuracy.
+    pub(super) fn z_c_certificate_test(&self) -> Result<(), Refusal> {
+        let acc = self.sh.spec.estimator;
+        let bound_m = self.observer.error_bound(acc.com_prior_m);
+        if self.observer_steps == 0 {
+            Err(Refusal::Missing)
+        } else if bound_m > acc.accuracy_z_m {
+            Err(Refusal::Unconverged {
+                bound_m,
+                limit_m: acc.accuracy_z_m,
+            })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// z_C when it is frozen (the mass phase's end): its transient bound and three times the
+    /// noise the observer's covariance predicts must fit in the accuracy.
+    pub(super) fn z_c_noise_test(&self) -> Result<(), Refusal> {
+        let acc = self.sh.spec.estimator;
+        let bound_m = self.observer.error_bound(acc.com_prior_m);
+        let se = self.observer.noise_std();
+        if bound_m + 3.0 * se <= acc.accuracy_z_m {
+            Ok(())
+        } else {
+            Err(Refusal::Noisy {
+                se_m: se,
+                limit_m: acc.accuracy_z_m,
+            })
+        }
+    }
+
+    /// m⁻¹ of the mass phase: fitted, and settled within half the accuracy.
+    pub(super) fn mass_test(&self) -> Result<(), Refusal> {
+        if self.m_inv.is_none() {
+            return Err(Refusal::Missing);
+        }
+        self.vouch
+            .m_inv
+            .settled(0.5 * self.sh.spec.estimator.accuracy_rel)
+    }
+
     /// The decisions due when step `s` is the first of `phase` after `prev`.
     pub(super) fn decide_at_phase_end(&mut self, prev: Phase, phase: Phase) {
-        let acc = self.sh.spec.estimator;
-        let after = |d: Decision, check: &dyn Fn() -> Result<(), Refusal>| -> Decision {
+        // A decision holds only if the one it builds on does.
+        let after = |d: Decision, test: Result<(), Refusal>| -> Decision {
             Some(if vouched(d) {
-                check()
+                test
             } else {
                 Err(Refusal::Upstream)
             })
         };
         match (prev, phase) {
             (Phase::Inertia, Phase::Observe) => {
-                let (j, has) = (self.vouch.j_inv, self.j_inv.is_some());
-                self.vouch.inertia = after(self.vouch.geometry, &|| {
-                    if has {
-                        j.settled(0.5 * acc.accuracy_rel)
-                    } else {
-                        Err(Refusal::Missing)
-                    }
-                });
+                let t = self.inertia_test();
+                self.vouch.inertia = after(self.vouch.geometry, t);
             }
             (Phase::Observe, Phase::Mass) => {
-                let bound_m = self.observer.error_bound(acc.com_prior_m);
-                let has = self.observer_steps > 0;
-                self.vouch.z_c_certified = after(self.vouch.inertia, &|| {
-                    if !has {
-                        Err(Refusal::Missing)
-                    } else if bound_m > acc.accuracy_z_m {
-                        Err(Refusal::Unconverged {
-                            bound_m,
-                            limit_m: acc.accuracy_z_m,
-                        })
-                    } else {
-                        Ok(())
-                    }
-                });
+                let t = self.z_c_certificate_test();
+                self.vouch.z_c_certified = after(self.vouch.inertia, t);
             }
             (Phase::Mass, Phase::Track) => {
-                // z_C is frozen now: its transient bound and three times the noise the
-                // observer's covariance predicts must fit in the accuracy.
-                let bound_m = self.observer.error_bound(acc.com_prior_m);
-                let se = self.observer.noise_std();
-                self.vouch.z_c = after(self.vouch.z_c_certified, &|| {
-                    if bound_m + 3.0 * se <= acc.accuracy_z_m {
-                        Ok(())
-                    } else {
-                        Err(Refusal::Noisy {
-                            se_m: se,
-                            limit_m: acc.accuracy_z_m,
-                        })
-                    }
-                });
-                let (m, has) = (self.vouch.m_inv, self.m_inv.is_some());
-                self.vouch.mass = after(self.vouch.z_c, &|| {
-                    if has {
-                        m.settled(0.5 * acc.accuracy_rel)
-                    } else {
-                        Err(Refusal::Missing)
-                    }
-                });
+                let t = self.z_c_noise_test();
+                self.vouch.z_c = after(self.vouch.z_c_certified, t);
+                let t = self.mass_test();
+                self.vouch.mass = after(self.vouch.z_c, t);
             }
             _ => {}
         }
